@@ -1,0 +1,5 @@
+import sys
+
+from beetdem.cli import main
+
+sys.exit(main())
