@@ -14,6 +14,7 @@ import sys
 
 COMMAND_MODULES = (
     "paper_stats",
+    "repose_angle",
 )
 
 

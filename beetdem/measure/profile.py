@@ -1,0 +1,257 @@
+"""From a binary side view to the two flank angles of a pile.
+
+The pipeline (the paper's section 3.4.1, Fig. 9c-d, made explicit):
+
+1. **Main pile.**  Label the pile pixels (8-connectivity).  Among the
+   components that reach the floor line, keep the one with the largest area;
+   every other component (a root that rolled away, dust, a noise speck) is
+   ignored, and so are the columns only they cover.
+2. **Upper boundary.**  In every column of the main pile, the top edge of its
+   top-most pixel; its height ``h`` above the floor line, in pixels.
+3. **Stable inclined region.**  With ``H = max h`` (the apex), the *crest* is
+   the set of columns with ``h > high_fraction * H``.  The left flank is the
+   contiguous run of columns that starts just left of the left-most crest
+   column and walks outwards (leftwards) while ``h >= low_fraction * H``; it
+   stops at the first column below that level (the toe).  The right flank is
+   the mirror image, starting right of the right-most crest column.
+4. **Fit.**  A least-squares straight line ``h = a + b u`` through each
+   flank's boundary points (``u`` the column centre); the angle of repose is
+   ``arctan(|b|)`` with the sign such that a flank falling away from the apex
+   gives a positive angle.
+
+Why the walk stops at the *first* crossing of the low level: a root that
+rolled off the pile and lies on the floor near the toe reaches a height of a
+root diameter, often 20-30 % of the pile's height.  A naive window that takes
+*every* boundary column with ``0.15 H <= h <= 0.85 H`` includes its top and
+fits a line from the flank out to the stray root, flattening the angle
+dramatically (a Yade run here gave 8 degrees for a 32-degree pile).  Step 1
+removes roots that are detached in the image; the first-crossing rule of
+step 3 also removes roots that touch the toe (they are beyond the dip below
+``low_fraction * H``) and anything lying on a floor that segments as pile.
+The apex is excluded because a heap's top is rounded (or flattened by a
+lifted cylinder); the toe because roots that rolled out form a tail there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+DEFAULT_LOW_FRACTION = 0.15
+"""Lower end of the stable inclined region, as a fraction of the pile's height."""
+DEFAULT_HIGH_FRACTION = 0.85
+"""Upper end of the stable inclined region, as a fraction of the pile's height."""
+DEFAULT_MIN_POINTS = 10
+"""Fewest boundary points a flank fit accepts."""
+
+_EIGHT = np.ones((3, 3), dtype=bool)
+
+
+@dataclass(frozen=True)
+class Boundary:
+    """Upper boundary of the main pile.
+
+    Attributes
+    ----------
+    columns : (m,) int array, image columns covered by the main pile (ascending).
+    top_rows : (m,) int array, top-most main-pile row in each of those columns.
+    heights : (m,) float array, height of the boundary above the floor line (pixels).
+    floor_line : row coordinate of the floor (pixel edges, downwards).
+    """
+
+    columns: np.ndarray
+    top_rows: np.ndarray
+    heights: np.ndarray
+    floor_line: float
+
+    @property
+    def u(self) -> np.ndarray:
+        """Column centres (pixels from the image's left edge)."""
+        return self.columns + 0.5
+
+
+@dataclass(frozen=True)
+class FlankFit:
+    """Straight-line fit to one flank: ``h = intercept + slope * u`` (pixels).
+
+    ``angle`` (rad) is positive for a flank falling away from the apex.
+    """
+
+    side: str
+    angle: float
+    slope: float
+    intercept: float
+    r_squared: float
+    n_points: int
+    first_column: int
+    last_column: int
+
+    @property
+    def angle_deg(self) -> float:
+        return float(np.degrees(self.angle))
+
+
+@dataclass(frozen=True)
+class ProfileMeasurement:
+    """Both flank fits of one binary view, with what they were computed from."""
+
+    boundary: Boundary
+    main_mask: np.ndarray
+    apex_height: float
+    left: FlankFit
+    right: FlankFit
+    low_fraction: float
+    high_fraction: float
+
+
+def check_mask(mask) -> np.ndarray:
+    """Validate a binary pile image: 2-D, non-empty, with both pile and background."""
+    mask = np.asarray(mask)
+    if mask.ndim != 2:
+        raise ValueError(f"a pile image must be 2-D; got shape {mask.shape}")
+    if mask.size == 0:
+        raise ValueError(f"the pile image is empty (shape {mask.shape})")
+    mask = mask.astype(bool)
+    if not mask.any():
+        raise ValueError("no pile in the image: no pixel is marked as pile")
+    if mask.all():
+        raise ValueError("the whole image is pile: no background to find a boundary against")
+    return mask
+
+
+def main_pile(mask, floor_line: float | None = None, floor_tolerance: int | None = None):
+    """The connected component taken as the pile, and the floor line.
+
+    Parameters
+    ----------
+    mask : 2-D bool array, True = pile.
+    floor_line : row coordinate (pixel edges, downwards) of the floor.  ``None``:
+        the largest component is the pile and the floor is the bottom edge of
+        its lowest row.
+    floor_tolerance : rows; a component reaches the floor when its lowest row's
+        bottom edge is within this many rows of ``floor_line``.  Default: 2 % of
+        the image height, at least 2.
+
+    Returns
+    -------
+    (main_mask, floor_line)
+    """
+    mask = check_mask(mask)
+    labels, n = ndimage.label(mask, structure=_EIGHT)
+    index = np.arange(1, n + 1)
+    areas = ndimage.sum_labels(mask, labels, index)
+    lowest = np.array([sl[0].stop - 1 for sl in ndimage.find_objects(labels)], dtype=float)
+    if floor_line is None:
+        best = int(index[np.argmax(areas)])
+        floor_line = float(lowest[best - 1] + 1)
+    else:
+        floor_line = float(floor_line)
+        if not (0.0 < floor_line <= mask.shape[0]):
+            raise ValueError(f"floor_line {floor_line!r} lies outside the image's {mask.shape[0]} rows")
+        tol = max(2, int(round(0.02 * mask.shape[0]))) if floor_tolerance is None else int(floor_tolerance)
+        touching = np.abs(lowest + 1 - floor_line) <= tol
+        touching |= lowest + 1 > floor_line  # reaches below the floor line (a floor band)
+        if not touching.any():
+            raise ValueError(f"no pile component reaches the floor line at row {floor_line:g}")
+        candidates = np.where(touching, areas, -1.0)
+        best = int(index[np.argmax(candidates)])
+        if areas[best - 1] < 0.5 * areas.max():
+            raise ValueError(
+                f"the largest pile component reaching the floor line (row {floor_line:g}) has "
+                f"{areas[best - 1]:.0f} pixels, less than half the largest component "
+                f"({areas.max():.0f}); the pile does not stand on the floor line given"
+            )
+    return labels == best, floor_line
+
+
+def upper_boundary(main_mask: np.ndarray, floor_line: float) -> Boundary:
+    """Top edge of the top-most pile pixel in every column the pile covers."""
+    covered = main_mask.any(axis=0)
+    columns = np.flatnonzero(covered)
+    top_rows = np.argmax(main_mask[:, columns], axis=0)
+    heights = floor_line - top_rows.astype(float)
+    return Boundary(columns=columns, top_rows=top_rows, heights=heights, floor_line=float(floor_line))
+
+
+def flank_indices(heights: np.ndarray, low_fraction: float, high_fraction: float):
+    """Indices into ``heights`` of the left and right stable inclined regions (rule in the module doc)."""
+    if not (0.0 <= low_fraction < high_fraction <= 1.0):
+        raise ValueError(
+            f"need 0 <= low_fraction < high_fraction <= 1; got {low_fraction!r}, {high_fraction!r}"
+        )
+    apex = float(np.max(heights))
+    if apex <= 0.0:
+        raise ValueError("the pile has no height above the floor line")
+    crest = np.flatnonzero(heights > high_fraction * apex)
+    below = heights < low_fraction * apex
+
+    def walk(start: int, step: int) -> np.ndarray:
+        idx = []
+        i = start
+        while 0 <= i < heights.size and not below[i]:
+            idx.append(i)
+            i += step
+        return np.asarray(idx[::-1] if step < 0 else idx, dtype=np.int64)
+
+    return walk(int(crest[0]) - 1, -1), walk(int(crest[-1]) + 1, +1)
+
+
+def fit_flank(u: np.ndarray, h: np.ndarray, side: str, columns: np.ndarray,
+              min_points: int = DEFAULT_MIN_POINTS) -> FlankFit:
+    """Least-squares line ``h = a + b u`` and the angle ``arctan(+-b)`` of one flank.
+
+    ``side`` is ``"left"`` (rising towards the apex, angle = arctan b) or
+    ``"right"`` (angle = arctan(-b)).  R^2 = 1 - SS_res / SS_tot.
+    """
+    if side not in ("left", "right"):
+        raise ValueError(f"side must be 'left' or 'right'; got {side!r}")
+    n = int(u.size)
+    if n < max(2, min_points):
+        raise ValueError(
+            f"the {side} flank has only {n} boundary points in its stable inclined region "
+            f"(need {max(2, min_points)}); is the pile's {side} toe inside the image?"
+        )
+    um, hm = float(u.mean()), float(h.mean())
+    suu = float(np.sum((u - um) ** 2))
+    slope = float(np.sum((u - um) * (h - hm)) / suu)
+    intercept = hm - slope * um
+    ss_res = float(np.sum((h - intercept - slope * u) ** 2))
+    ss_tot = float(np.sum((h - hm) ** 2))
+    r2 = 1.0 - ss_res / ss_tot if ss_tot > 0.0 else 0.0
+    angle = float(np.arctan(slope if side == "left" else -slope))
+    return FlankFit(side=side, angle=angle, slope=slope, intercept=intercept, r_squared=r2,
+                    n_points=n, first_column=int(columns[0]), last_column=int(columns[-1]))
+
+
+def measure_profile(
+    mask,
+    floor_line: float | None = None,
+    low_fraction: float = DEFAULT_LOW_FRACTION,
+    high_fraction: float = DEFAULT_HIGH_FRACTION,
+    min_points: int = DEFAULT_MIN_POINTS,
+    floor_tolerance: int | None = None,
+) -> ProfileMeasurement:
+    """Left and right angles of repose of the pile in a binary side view.
+
+    Parameters
+    ----------
+    mask : 2-D bool array, True = pile, row 0 at the top.
+    floor_line : row coordinate (pixel edges) of the floor; see :func:`main_pile`.
+    low_fraction, high_fraction : the stable inclined region lies between these
+        fractions of the apex height (see the module docstring for the rule).
+    min_points : fewest boundary points per flank.
+    floor_tolerance : see :func:`main_pile`.
+    """
+    main_mask, floor_line = main_pile(mask, floor_line, floor_tolerance)
+    boundary = upper_boundary(main_mask, floor_line)
+    left_idx, right_idx = flank_indices(boundary.heights, low_fraction, high_fraction)
+    fits = []
+    for side, idx in (("left", left_idx), ("right", right_idx)):
+        fits.append(fit_flank(boundary.u[idx], boundary.heights[idx], side,
+                              boundary.columns[idx], min_points))
+    return ProfileMeasurement(boundary=boundary, main_mask=main_mask,
+                              apex_height=float(boundary.heights.max()), left=fits[0],
+                              right=fits[1], low_fraction=float(low_fraction),
+                              high_fraction=float(high_fraction))
