@@ -23,7 +23,7 @@ give.  This module only *reads* them.  Its whole public API:
     quantity -> printed value text.
 ``printed_half_unit(text) -> float``
     Half a unit of the last printed digit of a number as printed
-    ("597" -> 0.5, "0.1653" -> 5e-05, "7.7e10" -> 5e9): the rounding
+    ("597" -> 0.5, "0.1653" -> 5e-05, "7.7e10" -> 5e8): the rounding
     uncertainty of a transcribed value.
 """
 
