@@ -190,7 +190,7 @@ def print_table(cases: list[dict]) -> None:
                   f"{_mega(lgr['median_particle_steps_per_s']):>9} "
                   f"{lgr['contacts_per_particle']:>8.3f}  {'':>16}  median of {TIMED_RUNS} runs")
         elif lgr:
-            print(f"{n:>6}  {'LIGGGHTS':<18} {'—':>9} {'—':>8}  {'':>16}  {lgr.get('status')}: {lgr.get('reason')}")
+            print(f"{n:>6}  {'LIGGGHTS':<18} {'—':>9} {'—':>8}  {'':>16}  {lgr.get('reason')}")
         for threads, res in case["beetdem"].items():
             label = f"beetdem {threads} thr"
             if res.get("status") == "ok":
