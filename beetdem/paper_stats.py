@@ -186,7 +186,7 @@ def _curves() -> list[Comparison]:
     for eq, section in sections.items():
         printed = printed_equation(eq)
         curve = table_curve(eq)
-        note = "Table 3 as printed (row 4 = 37.28); see NOTES.md" if eq == "eq7" else ""
+        note = "Table 3 as printed (row 4 = 37.28); NOTES.md item 4" if eq == "eq7" else ""
         for term, attr in (("a_x2", "a"), ("b_x", "b"), ("c", "c")):
             out.append(_cmp(section, f"{eq} {term}", printed[term], getattr(curve, attr), note=note))
         r2_tol = 0.5e-4 if printed["r_squared"] == "1" else None
@@ -197,7 +197,7 @@ def _curves() -> list[Comparison]:
             fixed = table_curve("eq7", replace={3: 37.26})
             for term, attr in (("a_x2", "a"), ("b_x", "b"), ("c", "c")):
                 out.append(_cmp(section, f"eq7 {term} (row 4 = 37.26)", printed[term],
-                                getattr(fixed, attr), note="Table 3 row 4 read as 37.26"))
+                                getattr(fixed, attr), note="Table 3 row 4 read as 37.26 (NOTES.md item 4)"))
     return out
 
 
@@ -236,8 +236,11 @@ def _validation() -> list[Comparison]:
         if sel.size:
             out.append(_cmp(section, f"{r['experiment']} mean of runs [{unit}]", mean_text, sel.mean()))
             raw_err = stats.relative_error_pct(sel.mean(), measured)
-            out.append(_cmp(section, f"{r['experiment']} error, unrounded mean [%]", r["relative_error_pct"],
-                            raw_err))
+            c = _cmp(section, f"{r['experiment']} error, unrounded mean [%]", r["relative_error_pct"], raw_err)
+            if not c.agrees:
+                c = _cmp(section, c.quantity, c.paper_text, raw_err,
+                         note="the paper rounded the mean first (NOTES.md item 10)")
+            out.append(c)
         out.append(_cmp(section, f"{r['experiment']} error, printed mean [%]", r["relative_error_pct"],
                         stats.relative_error_pct(float(mean_text), measured)))
     t5 = load_paper_table("table5_steepest_ascent", ("group", "simulated_angle_deg", "measured_angle_deg",
@@ -270,12 +273,15 @@ def _rsm() -> list[Comparison]:
     t8 = load_paper_table("table8_anova", ("source", "sum_of_squares", "df", "f_value", "p_value", "p_below"),
                           raw=True)
     rows = table8_anova("exact", 3)
+    # the rounding allowance is reported beside the sharp comparison (NOTES.md item 16)
+    allowance = table8_allowance(3)
     for _, r in t8.iterrows():
         row = rows[r["source"]]
         out.append(_cmp("3.4.3 Table 8 (type III SS)", f"{r['source']} df", r["df"], row.df, 0.0))
         for col, attr in TABLE8_FIELDS:
             if r[col]:
-                out.append(_cmp("3.4.3 Table 8 (type III SS)", f"{r['source']} {col}", r[col], getattr(row, attr)))
+                out.append(_cmp("3.4.3 Table 8 (type III SS)", f"{r['source']} {col}", r[col], getattr(row, attr),
+                                note=f"Table 7 rounding could move it by {allowance[(r['source'], attr)]:.2g}"))
         if r["p_below"]:
             out.append(Comparison("3.4.3 Table 8 (type III SS)", f"{r['source']} p_value (printed <{r['p_below']})",
                                   r["p_below"], row.p_value, 0.0, "printed as an upper bound", "below"))
@@ -288,11 +294,12 @@ def _optimum() -> list[Comparison]:
     bounds, chosen = eq10_bounds()
     minima = stats.constrained_minima(surface, levels, bounds)
     best = minima[0]
-    note = f"{len(minima)} distinct local minimum/minima in the Eq. 10 box"
+    note = f"{len(minima)} distinct local minimum/minima in the Eq. 10 box; NOTES.md item 22"
+    chosen_text = load_paper_table("eq10_optimum", ("factor", "chosen"), raw=True).set_index("factor")["chosen"]
     out = []
     for i, f in enumerate(FACTORS):
-        out.append(Comparison("3.4.5 Eq. 10", f"{f}: model minimum vs paper's choice", f"{chosen[i]}",
-                              float(best.natural[i]), printed_half_unit(f"{chosen[i]:.3f}"), note))
+        out.append(_cmp("3.4.5 Eq. 10", f"{f}: model minimum vs paper's choice", chosen_text[f],
+                        best.natural[i], note=note))
     out.append(Comparison("3.4.5 Eq. 10", "predicted Y [%] at the model minimum", "", best.predicted, 0.0,
                           "the paper prints no predicted Y", "info"))
     out.append(Comparison("3.4.5 Eq. 10", "predicted Y [%] at the paper's choice", "",

@@ -180,6 +180,8 @@ def test_eq10_fitted_model_has_one_interior_minimum_with_negative_predicted_erro
     assert best.active == (0, 0, 0)
     assert np.all(best.natural > bounds[:, 0]) and np.all(best.natural < bounds[:, 1])
     assert best.predicted < 0
+    multi = stats.constrained_minima(eq9_surface("exact"), table6_levels(), bounds, method="multistart")
+    assert len(multi) == 1 and np.allclose(multi[0].coded, best.coded, atol=1e-7)
 
 
 def test_eq10_paper_choice_is_feasible_but_not_the_model_minimum():

@@ -159,3 +159,19 @@ def test_rounding_shift_bounds_sum_of_squares_under_random_rounding():
     bound = stats.worst_case_rounding_shift(ss_a, y, 0.005, quadratic_form=True)
     for _ in range(20):
         assert abs(ss_a(y + rng.uniform(-0.005, 0.005, y.size)) - ss_a(y)) <= bound
+
+
+def test_optimum_multistart_agrees_with_exact_face_enumeration():
+    rng = np.random.default_rng(7)
+    d = stats.central_composite(3, 6)
+    y = rng.normal(0, 1, len(d)) + d[:, 0] ** 2 - 0.5 * d[:, 1] ** 2 + d[:, 0] * d[:, 2]
+    s = stats.fit_quadratic_surface(d, y)
+    levels = stats.levels_from_path(np.array([[-1.0] * 3, [0.0] * 3, [1.0] * 3]), [1.0, 0.0, 1.0])
+    box = [[-1.5, 1.5]] * 3
+    faces = stats.constrained_minima(s, levels, box)
+    multi = stats.constrained_minima(s, levels, box, method="multistart", n_random=16)
+    assert len(faces) >= 1
+    assert {tuple(np.round(m.coded, 6)) for m in multi} <= {tuple(np.round(m.coded, 6)) for m in faces}
+    assert multi[0].predicted == pytest.approx(faces[0].predicted, abs=1e-9)
+    with pytest.raises(ValueError, match="method"):
+        stats.constrained_minima(s, levels, box, method="simplex")
