@@ -8,7 +8,9 @@ explicit and automatic:
    a 3x3 median filter removes pixel noise.
 2. **Polarity**: the top rows of the frame are assumed to show background
    (the camera is level with the pile's mid-height, the apex below the top
-   edge); the pile is the class that the top rows are *not*.
+   edge).  The image is first divided by the top rows' brightness (smoothed
+   along x), thresholded, and the pile is the class whose mean lies farther
+   from the top rows'.
 3. **Uneven lighting**: the background is estimated from background pixels
    only, by normalised Gaussian smoothing on a coarse grid
    (B = G*(I m) / G*(m), m the background mask, sigma = 15 % of the image),
@@ -151,6 +153,14 @@ def _pile_class(corrected: np.ndarray, threshold: float, polarity: str) -> np.nd
     return corrected < threshold if polarity == "dark" else corrected >= threshold
 
 
+def _top_band_lighting(grey: np.ndarray) -> np.ndarray:
+    """First lighting estimate: the top rows' brightness, smoothed along x, carried down every column."""
+    band = grey[: max(1, int(round(_TOP_BAND * grey.shape[0])))]
+    profile = ndimage.gaussian_filter1d(np.median(band, axis=0), _BACKGROUND_SIGMA * grey.shape[1],
+                                        mode="nearest")
+    return np.broadcast_to(profile, grey.shape)
+
+
 def _decide_polarity(grey: np.ndarray, threshold: float) -> str:
     """``"dark"`` if the top rows (background) lie nearer the light class's mean, else ``"light"``."""
     band = grey[: max(1, int(round(_TOP_BAND * grey.shape[0])))]
@@ -217,10 +227,11 @@ def segment_pile(source, polarity: str = "auto", iterations: int = 2) -> Segment
     if min(grey.shape) < 8:
         raise ValueError(f"the image is too small to measure ({grey.shape[0]} x {grey.shape[1]} pixels)")
     grey = ndimage.median_filter(grey, size=3, mode="nearest")
-    threshold = otsu_threshold(grey)
+    otsu_threshold(grey)  # fails clearly on an image without contrast
+    corrected = grey / np.maximum(_top_band_lighting(grey), 1.0 / 255.0)
+    threshold = otsu_threshold(corrected)
     if polarity == "auto":
-        polarity = _decide_polarity(grey, threshold)
-    corrected = grey
+        polarity = _decide_polarity(corrected, threshold)
     pile = _pile_class(corrected, threshold, polarity)
     for _ in range(int(iterations)):
         background = estimate_background(grey, ~pile)

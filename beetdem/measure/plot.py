@@ -51,7 +51,7 @@ def plot_measurement(image: np.ndarray, measurement: ProfileMeasurement, out_pat
     ax.plot(b.u, b.top_rows, color="tab:orange", lw=1.0, label="upper boundary")
     ax.axhline(b.floor_line, color="tab:blue", lw=0.8, ls="--", label="floor line")
     for fit, colour in ((measurement.left, "tab:red"), (measurement.right, "tab:green")):
-        u = np.array([fit.first_column + 0.5, fit.last_column + 0.5])
+        u = np.array([fit.u.min(), fit.u.max()])
         ax.plot(u, b.floor_line - (fit.intercept + fit.slope * u), color=colour, lw=2.0,
                 label=f"{fit.side} flank {fit.angle_deg:.2f}\N{DEGREE SIGN} "
                       f"(R\N{SUPERSCRIPT TWO} {fit.r_squared:.3f}, {fit.n_points} pts)")

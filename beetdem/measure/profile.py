@@ -5,31 +5,38 @@ The pipeline (the paper's section 3.4.1, Fig. 9c-d, made explicit):
 1. **Main pile.**  Label the pile pixels (8-connectivity).  Among the
    components that reach the floor line, keep the one with the largest area;
    every other component (a root that rolled away, dust, a noise speck) is
-   ignored, and so are the columns only they cover.
+   ignored, and so are the columns only it covers.
 2. **Upper boundary.**  In every column of the main pile, the top edge of its
    top-most pixel; its height ``h`` above the floor line, in pixels.
 3. **Stable inclined region.**  With ``H = max h`` (the apex), the *crest* is
-   the set of columns with ``h > high_fraction * H``.  The left flank is the
-   contiguous run of columns that starts just left of the left-most crest
-   column and walks outwards (leftwards) while ``h >= low_fraction * H``; it
-   stops at the first column below that level (the toe).  The right flank is
-   the mirror image, starting right of the right-most crest column.
-4. **Fit.**  A least-squares straight line ``h = a + b u`` through each
-   flank's boundary points (``u`` the column centre); the angle of repose is
-   ``arctan(|b|)`` with the sign such that a flank falling away from the apex
-   gives a positive angle.
+   the set of columns with ``h > high_fraction * H``.  The flank points are
+   taken level by level: for every height ``y`` (one per pixel row) with
+   ``low_fraction * H <= y <= high_fraction * H``, walk outwards from the
+   crest (leftwards from its left-most column for the left flank, rightwards
+   from its right-most column for the right flank) to the *first* column
+   whose boundary is below ``y``; the boundary crosses ``y`` at the edge
+   between that column and the previous one.  These crossing points
+   ``(u(y), y)`` are the boundary points of the stable inclined region.
+4. **Fit.**  A least-squares straight line through each flank's points,
+   regressing the crossing position on the level, ``u = a + c y`` (the level
+   is exact, the position carries the quantisation and the surface's
+   roughness, so this regression is the unbiased one); the slope of the
+   flank is ``dh/du = 1 / c`` and the angle of repose ``arctan(1 / |c|)``.
 
-Why the walk stops at the *first* crossing of the low level: a root that
-rolled off the pile and lies on the floor near the toe reaches a height of a
-root diameter, often 20-30 % of the pile's height.  A naive window that takes
-*every* boundary column with ``0.15 H <= h <= 0.85 H`` includes its top and
-fits a line from the flank out to the stray root, flattening the angle
-dramatically (a Yade run here gave 8 degrees for a 32-degree pile).  Step 1
-removes roots that are detached in the image; the first-crossing rule of
-step 3 also removes roots that touch the toe (they are beyond the dip below
-``low_fraction * H``) and anything lying on a floor that segments as pile.
-The apex is excluded because a heap's top is rounded (or flattened by a
-lifted cylinder); the toe because roots that rolled out form a tail there.
+Why the first crossing of each level: a root that rolled off the pile and
+lies on the floor near the toe reaches a height of a root diameter, often
+20-30 % of the pile's height.  A naive window that takes *every* boundary
+column with ``0.15 H <= h <= 0.85 H`` includes its top and fits a line from
+the flank out to the stray root, flattening the angle dramatically (a Yade
+run here gave 8 degrees for a 32-degree pile; the test suite reproduces
+9 degrees that way).  Step 1 removes roots that are detached in the image.
+A root that touches the toe in the view (it lies in front of or behind the
+pile, or against it) is joined to the main pile, but it can only move the
+crossings of levels below the saddle between it and the pile, which is low;
+every level above the saddle is first crossed on the pile's own flank.  The
+same holds for anything lying on a floor that segments as pile.  The apex is
+excluded because a heap's top is rounded (or flattened by a lifted
+cylinder); the toe because roots that rolled out form a tail there.
 """
 
 from __future__ import annotations
@@ -74,9 +81,11 @@ class Boundary:
 
 @dataclass(frozen=True)
 class FlankFit:
-    """Straight-line fit to one flank: ``h = intercept + slope * u`` (pixels).
+    """Straight-line fit to one flank, in pixel coordinates (``u`` right, ``h`` up).
 
-    ``angle`` (rad) is positive for a flank falling away from the apex.
+    The line is ``h = intercept + slope * u``; ``angle`` (rad) is positive for a
+    flank falling away from the apex.  ``u`` and ``h`` hold the fitted points;
+    ``r_squared`` is that of the fit ``u = a + c h``.
     """
 
     side: str
@@ -84,13 +93,16 @@ class FlankFit:
     slope: float
     intercept: float
     r_squared: float
-    n_points: int
-    first_column: int
-    last_column: int
+    u: np.ndarray
+    h: np.ndarray
 
     @property
     def angle_deg(self) -> float:
         return float(np.degrees(self.angle))
+
+    @property
+    def n_points(self) -> int:
+        return int(self.u.size)
 
 
 @dataclass(frozen=True)
@@ -175,54 +187,81 @@ def upper_boundary(main_mask: np.ndarray, floor_line: float) -> Boundary:
     return Boundary(columns=columns, top_rows=top_rows, heights=heights, floor_line=float(floor_line))
 
 
-def flank_indices(heights: np.ndarray, low_fraction: float, high_fraction: float):
-    """Indices into ``heights`` of the left and right stable inclined regions (rule in the module doc)."""
+def flank_points(boundary: Boundary, low_fraction: float, high_fraction: float, side: str,
+                 image_width: int | None = None):
+    """Crossing points ``(u, y)`` of one flank's stable inclined region (rule in the module doc).
+
+    ``image_width`` (pixels) lets a flank that runs into the image's right edge be
+    reported as an error (the left edge is column 0).
+
+    Returns
+    -------
+    u : (m,) crossing positions (pixels from the image's left edge).
+    y : (m,) levels (pixels above the floor line), one per pixel row of the window.
+    """
     if not (0.0 <= low_fraction < high_fraction <= 1.0):
         raise ValueError(
             f"need 0 <= low_fraction < high_fraction <= 1; got {low_fraction!r}, {high_fraction!r}"
         )
-    apex = float(np.max(heights))
+    if side not in ("left", "right"):
+        raise ValueError(f"side must be 'left' or 'right'; got {side!r}")
+    h, cols = boundary.heights, boundary.columns
+    apex = float(np.max(h))
     if apex <= 0.0:
         raise ValueError("the pile has no height above the floor line")
-    crest = np.flatnonzero(heights > high_fraction * apex)
-    below = heights < low_fraction * apex
+    crest = np.flatnonzero(h > high_fraction * apex)
+    if side == "left":
+        outward = np.arange(crest[0] - 1, -1, -1)
+        edge = cols[outward] + 1.0  # crossing between column i and the column inside it
+        past_end = float(cols[0])  # beyond the pile's last column: its left edge
+    else:
+        outward = np.arange(crest[-1] + 1, h.size)
+        edge = cols[outward].astype(float)
+        past_end = float(cols[-1] + 1)
+    levels = np.arange(np.ceil(low_fraction * apex), np.floor(high_fraction * apex) + 1.0)
+    if outward.size == 0:
+        first = np.zeros(levels.size, dtype=np.int64)
+    else:
+        running_min = np.minimum.accumulate(h[outward])
+        first = np.searchsorted(-running_min, -levels, side="right")
+    missing = first >= outward.size
+    at_border = cols[0] == 0 if side == "left" else (image_width is not None and cols[-1] == image_width - 1)
+    if missing.any() and at_border:
+        raise ValueError(
+            f"the pile's {side} flank runs out of the image above {low_fraction:.0%} of its "
+            f"height: its {side} toe must be inside the frame"
+        )
+    u = np.where(missing, past_end, edge[np.minimum(first, max(outward.size - 1, 0))] if outward.size else past_end)
+    return u, levels
 
-    def walk(start: int, step: int) -> np.ndarray:
-        idx = []
-        i = start
-        while 0 <= i < heights.size and not below[i]:
-            idx.append(i)
-            i += step
-        return np.asarray(idx[::-1] if step < 0 else idx, dtype=np.int64)
 
-    return walk(int(crest[0]) - 1, -1), walk(int(crest[-1]) + 1, +1)
+def fit_flank(u: np.ndarray, y: np.ndarray, side: str, min_points: int = DEFAULT_MIN_POINTS) -> FlankFit:
+    """Least-squares line ``u = a + c y`` through a flank's points and its angle.
 
-
-def fit_flank(u: np.ndarray, h: np.ndarray, side: str, columns: np.ndarray,
-              min_points: int = DEFAULT_MIN_POINTS) -> FlankFit:
-    """Least-squares line ``h = a + b u`` and the angle ``arctan(+-b)`` of one flank.
-
-    ``side`` is ``"left"`` (rising towards the apex, angle = arctan b) or
-    ``"right"`` (angle = arctan(-b)).  R^2 = 1 - SS_res / SS_tot.
+    The flank's slope is ``dh/du = 1/c``; the angle is ``arctan2(1, c)`` on the
+    left flank (rising towards the apex, ``c > 0``) and ``arctan2(1, -c)`` on the
+    right.  R^2 = 1 - SS_res / SS_tot of that fit.
     """
     if side not in ("left", "right"):
         raise ValueError(f"side must be 'left' or 'right'; got {side!r}")
     n = int(u.size)
-    if n < max(2, min_points):
+    if n < max(3, min_points):
         raise ValueError(
             f"the {side} flank has only {n} boundary points in its stable inclined region "
-            f"(need {max(2, min_points)}); is the pile's {side} toe inside the image?"
+            f"(need {max(3, min_points)}); is the pile too small in the image?"
         )
-    um, hm = float(u.mean()), float(h.mean())
-    suu = float(np.sum((u - um) ** 2))
-    slope = float(np.sum((u - um) * (h - hm)) / suu)
-    intercept = hm - slope * um
-    ss_res = float(np.sum((h - intercept - slope * u) ** 2))
-    ss_tot = float(np.sum((h - hm) ** 2))
+    ym, um = float(y.mean()), float(u.mean())
+    syy = float(np.sum((y - ym) ** 2))
+    c = float(np.sum((y - ym) * (u - um)) / syy)
+    a = um - c * ym
+    ss_res = float(np.sum((u - a - c * y) ** 2))
+    ss_tot = float(np.sum((u - um) ** 2))
     r2 = 1.0 - ss_res / ss_tot if ss_tot > 0.0 else 0.0
-    angle = float(np.arctan(slope if side == "left" else -slope))
-    return FlankFit(side=side, angle=angle, slope=slope, intercept=intercept, r_squared=r2,
-                    n_points=n, first_column=int(columns[0]), last_column=int(columns[-1]))
+    angle = float(np.arctan2(1.0, c if side == "left" else -c))
+    slope = 1.0 / c if c != 0.0 else np.inf
+    intercept = -a / c if c != 0.0 else np.nan
+    return FlankFit(side=side, angle=angle, slope=float(slope), intercept=float(intercept),
+                    r_squared=r2, u=np.asarray(u, dtype=float), h=np.asarray(y, dtype=float))
 
 
 def measure_profile(
@@ -246,11 +285,10 @@ def measure_profile(
     """
     main_mask, floor_line = main_pile(mask, floor_line, floor_tolerance)
     boundary = upper_boundary(main_mask, floor_line)
-    left_idx, right_idx = flank_indices(boundary.heights, low_fraction, high_fraction)
     fits = []
-    for side, idx in (("left", left_idx), ("right", right_idx)):
-        fits.append(fit_flank(boundary.u[idx], boundary.heights[idx], side,
-                              boundary.columns[idx], min_points))
+    for side in ("left", "right"):
+        u, y = flank_points(boundary, low_fraction, high_fraction, side, main_mask.shape[1])
+        fits.append(fit_flank(u, y, side, min_points))
     return ProfileMeasurement(boundary=boundary, main_mask=main_mask,
                               apex_height=float(boundary.heights.max()), left=fits[0],
                               right=fits[1], low_fraction=float(low_fraction),
