@@ -291,9 +291,17 @@ def oblique_impact_on_plane(radius: float, mass: float, e_star: float, g_star: f
       (σ vc < 0, σ = sign Ft) sliding starts, Ft = σ μ|Fn|, until vc crosses zero;
       otherwise (σ vc > 0, the cap shrinking onto the spring) δt is reset to −σμ|Fn|/St
       and sticking continues (a jump of c_t|vc| in Ft, exactly as the per-step reset does).
+      Where such resets would accumulate (just after sliding stops, vc → 0) the contact
+      is held "pinned" at the cap, Ft = σ μ|Fn|, until c_t|vc| exceeds
+      ``PINNED_EPS`` · μ|Fn| (then explicit resets), the sticking motion turns inward,
+      or vc changes sign (sliding).  Here |Ft| ≤ μ|Fn| always.
     * ``coulomb="spring"`` (LIGGGHTS ``tangential history``): only the spring −St δt is
       compared with μ|Fn| and the damping is dropped while sliding; sliding ends when
       −σ vc < d/dt(μ|Fn|/St) (the would-be sticking motion returns inside the cone).
+      While sticking, spring + damping may exceed μ|Fn|.
+
+    Both variants agree with a brute-force per-step integration of the same law to
+    first order in the step (checked in test_reference_solutions.py).
 
     The initial mode (δn → 0) is decided from the leading-order state at a tiny
     overlap, where both sides of the Coulomb test scale alike.  ``theta1`` =

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from scipy.integrate import quad, solve_ivp
+from scipy.integrate import quad, solve_ivp, trapezoid
 
 from tests.physics import reference_solutions as rs
 
@@ -241,7 +241,7 @@ def test_type_a_rolling_decay_dissipates_the_kinetic_energy_of_a_rolling_sphere(
     t = np.linspace(0.0, 3.0, 300001)
     omega = rs.rolling_resistance_spin_down(v0 / R, R, mu_r, t)
     assert omega[-1] == 0.0 and np.all(np.diff(omega) <= 0)
-    s = R * np.trapezoid(omega, t)
+    s = R * trapezoid(omega, t)
     assert s == pytest.approx(1.4 * v0**2 / (2 * mu_r * 9.81), rel=1e-6)
     pinned = rs.rolling_resistance_spin_down(10.0, R, mu_r, 0.01, constraint="pinned")
     assert 10.0 - pinned == pytest.approx(5 * mu_r * 9.81 * 0.01 / (2 * R), rel=1e-12)
