@@ -30,7 +30,9 @@ Prints and writes (``--out-dir``, default a new /tmp/beetdem-yade-repose-*):
 ``result.json`` (wall times of filling and of the lift run, sphere-steps per
 second, Yade version, machine), ``fill_spheres.txt``, ``settled_spheres.txt``
 and ``final_spheres.txt`` (``x y z r`` in metres, one element sphere a line,
-14 consecutive lines per clump); ``--full`` also writes
+14 consecutive lines per clump), ``fill_clumps.txt`` (initial pose of each clump:
+cx cy cz qw qx qy qz) and ``template.csv`` (the template used, metres), so
+another code can start from the same placement; ``--full`` also writes
 bench/results/yade_repose_<date>.json.
 """
 
@@ -81,7 +83,7 @@ DEVIATIONS = [
     "walls: Yade's Ip2 uses R* = r/2 for a sphere-facet/wall contact (the sphere's radius for both partners), "
     "not R* = r as for a plane; the wall contact is ~29 % softer than in EDEM",
     "damping: restitution -> damping ratio by Thornton et al. (2013) with the total normal force clipped at "
-    "zero, and (as far as Yade's source reads) the member sphere's mass rather than the clump's in m*",
+    "zero; m* is formed from the member spheres' own masses (Yade keeps them on clump members), not the clumps'",
 ]
 
 
@@ -156,7 +158,7 @@ def build_scene(args, template, fill, krot):
     clump_ids = []
     for i in range(len(fill.centres)):
         members = [utils.sphere(tuple(s[:3]), s[3], material=beet) for s in fill.spheres[i * k:(i + 1) * k]]
-        cid, _ = O.bodies.appendClumped(members, discretization=12)
+        cid, _ = O.bodies.appendClumped(members, discretization=30)  # union mass on a grid: within ~0.2 % of union_volume()
         clump_ids.append(cid)
     pair = lambda bb, bs: MatchMaker(matches=((beet, beet, bb), (beet, steel, bs), (steel, steel, bs)))  # noqa: E731
     O.engines = [
@@ -237,6 +239,14 @@ def write_rows(path, rows):
             fh.write("%.9f %.9f %.9f %.9f\n" % tuple(r))
 
 
+def write_fill_poses(path, fill):
+    """Initial clump poses: template origin (x, y, z) [m] and quaternion (w, x, y, z), body -> world."""
+    with open(path, "w", encoding="utf-8") as fh:
+        fh.write("# cx cy cz [m] qw qx qy qz: element i of clump j at c_j + R(q_j) @ template_i\n")
+        for c, q in zip(fill.centres, fill.quats):
+            fh.write("%.9f %.9f %.9f %.12f %.12f %.12f %.12f\n" % (*c, *q))
+
+
 def main(argv):
     import _clump_fill as cf
     import _clump_template as ct
@@ -256,6 +266,9 @@ def main(argv):
     build_wall = time.perf_counter() - t_fill0 - place_wall
     n_spheres = len(fill.spheres)
     write_rows(os.path.join(out_dir, "fill_spheres.txt"), fill.spheres)
+    write_fill_poses(os.path.join(out_dir, "fill_clumps.txt"), fill)
+    with open(os.path.join(out_dir, "template.csv"), "w", encoding="utf-8") as fh:
+        fh.write("x,y,z,r\n" + "".join("%.9f,%.9f,%.9f,%.9f\n" % tuple(row) for row in template))
     threshold = args.ke_per_clump * len(clump_ids)
     t_fall = math.sqrt(2 * fill.top / GRAVITY) + 0.5   # nothing is at rest before everything has landed
     print(f"Yade {yade.config.version}: {len(clump_ids)} clumps ({n_spheres} spheres, template: {source}), "
@@ -290,6 +303,8 @@ def main(argv):
         "machine": machine_info(), "beetdem_commit": git_commit(),
         "yade_version": str(yade.config.version), "yade_debian_package": debian_package_version("yade"),
         "omp_threads": O.numThreads, "clumps": len(clump_ids), "spheres": n_spheres,
+        "clump_mass_kg": O.bodies[clump_ids[0]].state.mass,
+        "clump_principal_inertia_kg_m2": list(O.bodies[clump_ids[0]].state.inertia),
         "template": {"source": source, **ct.summary(template)},
         "cylinder": {"inner_diameter_m": args.cyl_diameter, "height_m": cyl_height,
                      "lower_edge_start_m": z0, "lift_speed_m_s": args.lift_speed, "lifted_to_m": lift_to},
@@ -301,7 +316,9 @@ def main(argv):
         "lift": lift, "final_settle": final,
         "lift_run": {"steps": lift_run_steps, "wall_s": lift_run_wall,
                      "sphere_steps_per_s": n_spheres * lift_run_steps / lift_run_wall},
-        "files": {k: os.path.join(out_dir, k + "_spheres.txt") for k in ("fill", "settled", "final")},
+        "files": {**{k: os.path.join(out_dir, k + "_spheres.txt") for k in ("fill", "settled", "final")},
+                  "fill_clumps": os.path.join(out_dir, "fill_clumps.txt"),
+                  "template": os.path.join(out_dir, "template.csv")},
     }
     paths = [os.path.join(out_dir, "result.json")]
     if args.full:

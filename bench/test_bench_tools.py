@@ -1,0 +1,145 @@
+"""Checks of the benchmark helpers (not of any timing).
+
+Not collected by the default ``pytest`` (testpaths = tests); run explicitly:
+``python3 -m pytest -p no:xdist bench/test_bench_tools.py``.  Needs neither
+LIGGGHTS nor Yade.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import _clump_fill as cf  # noqa: E402
+import _clump_template as ct  # noqa: E402
+import _liggghts as lg  # noqa: E402
+import pile_benchmark as pb  # noqa: E402
+
+pytestmark = pytest.mark.property
+
+# Excerpt of a real LIGGGHTS 3.8.0 log of in.s1_time (N = 2000), two of three runs.
+TIME_LOG = """\
+    Step    Atoms         KinEng            rke           cavg            CPU 
+    6000     2000    0.028631574    0.038058306          4.272              0 
+    8000     2000   0.0015982863   0.0094906927          4.288       1.141269 
+Loop time of 1.14127 on 1 procs for 2000 steps with 2000 atoms, finish time Sun Dec 13 01:15:17 2026
+Neighbor list builds = 12
+Dangerous builds = 0
+    Step    Atoms         KinEng            rke           cavg            CPU 
+    8000     2000   0.0015982863   0.0094906927          4.288              0 
+   10000     2000   0.0018379311    0.022839915          4.285      1.1402484 
+Loop time of 1.14025 on 1 procs for 2000 steps with 2000 atoms, finish time Sun Dec 13 01:15:18 2026
+Dangerous builds = 2
+"""
+
+
+def test_loop_time_lines_give_particle_steps_per_second():
+    loops = lg.parse_loop_times(TIME_LOG)
+    assert [(t.seconds, t.procs, t.steps, t.atoms) for t in loops] == [
+        (1.14127, 1, 2000, 2000), (1.14025, 1, 2000, 2000)]
+    assert loops[0].particle_steps_per_s == pytest.approx(2000 * 2000 / 1.14127)
+
+
+def test_thermo_blocks_are_split_per_run_with_named_columns():
+    runs = lg.parse_thermo_runs(TIME_LOG)
+    assert len(runs) == 2
+    assert [row["cavg"] for row in runs[0]] == [4.272, 4.288]
+    assert runs[1][-1]["Step"] == 10000 and runs[1][-1]["KinEng"] == pytest.approx(0.0018379311)
+    assert lg.dangerous_builds(TIME_LOG) == 2
+
+
+def test_copied_shared_inputs_match_their_provenance_hashes():
+    assert lg.verify_inputs() == []
+
+
+def test_an_edited_copy_is_detected(tmp_path, monkeypatch):
+    for name in lg.SHARED_FILES:
+        shutil.copyfile(os.path.join(lg.INPUT_DIR, name), tmp_path / name)
+    with open(tmp_path / "common_liggghts.in", "a", encoding="utf-8") as fh:
+        fh.write("# an innocent-looking edit\n")
+    monkeypatch.setattr(lg, "INPUT_DIR", str(tmp_path))
+    assert lg.verify_inputs() == ["common_liggghts.in: body differs from the shared original (sha256 mismatch)"]
+
+
+def test_geometric_contact_count_counts_pairs_for_both_partners_and_walls():
+    xyzr = np.array([[0.5, 0.5, 0.03, 0.04],      # overlaps the floor and sphere 2
+                     [0.5, 0.5, 0.109, 0.04],     # centre distance 0.079 < 0.08
+                     [0.5, 0.7, 0.5, 0.04],       # free
+                     [1.47, 0.7, 0.5, 0.04]])     # overlaps the wall x = 1.5
+    c = lg.count_contacts(xyzr)
+    assert (c["pairs"], c["wall_contacts"]) == (1, 2)
+    assert c["pair_contacts_per_particle"] == pytest.approx(0.5)
+    assert c["wall_contacts_per_particle"] == pytest.approx(0.5)
+
+
+def test_beetdem_hook_is_not_wired_and_is_reported_not_raised():
+    with pytest.raises(NotImplementedError, match="not wired"):
+        pb.run_beetdem("settled_2000.txt", 2000, 1)
+    out = pb.time_beetdem("settled_2000.txt", [1, 2])
+    assert {k: v["status"] for k, v in out.items()} == {"1": "not run", "2": "not run"}
+
+
+def test_missing_liggghts_prints_the_install_hint(monkeypatch, capsys, tmp_path):
+    monkeypatch.setattr(lg, "find_liggghts", lambda: None)
+    assert pb.main(["--quick", "--no-json", "--workdir", str(tmp_path)]) == 0
+    assert "skipped: liggghts not installed (apt-get install liggghts)" in capsys.readouterr().out
+
+
+def test_stand_in_clump_has_the_papers_radius_statistics_and_envelope():
+    t = ct.stand_in()
+    s = ct.summary(t)
+    assert s["elements"] == 14
+    assert (s["r_min_m"], s["r_max_m"]) == (0.020, 0.056)           # section 2.1.2
+    assert s["r_mean_m"] == pytest.approx(0.04164, abs=5e-5)        # section 2.1.2
+    assert s["extent_xyz_m"][0] == pytest.approx(0.200, abs=0.002)  # length ~200 mm (brief)
+    assert max(s["extent_xyz_m"][1:]) == pytest.approx(0.133, abs=0.002)  # 133.21 mm (2.1.1)
+
+
+def test_clump_csv_in_millimetres_is_read_in_metres(tmp_path):
+    path = tmp_path / "c.csv"
+    path.write_text("x_mm,y_mm,z_mm,r_mm\n0,0,0,56\n10,0,0,20\n")
+    np.testing.assert_allclose(ct.read_clump_csv(str(path)), [[0, 0, 0, 0.056], [0.01, 0, 0, 0.02]])
+
+
+def test_clump_csv_with_a_nonpositive_radius_is_refused(tmp_path):
+    path = tmp_path / "c.csv"
+    path.write_text("0,0,0,0.05\n0.01,0,0,-0.02\n")
+    with pytest.raises(ValueError, match="radius must be > 0"):
+        ct.read_clump_csv(str(path))
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 2**31 - 1))
+def test_random_quaternions_give_proper_rotations(seed):
+    r = cf.rotation_matrix(cf.random_quaternion(np.random.default_rng(seed)))
+    np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-12)
+    assert np.linalg.det(r) == pytest.approx(1.0)
+
+
+@settings(max_examples=8, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.integers(1, 12))
+def test_clump_fill_has_no_overlap_and_stays_inside_the_cylinder(seed, n):
+    template, radius, gap = ct.stand_in(), 0.3, 1e-3
+    fill = cf.fill_cylinder(template, n, radius, seed=seed, gap=gap)
+    s, k = fill.spheres, len(template)
+    assert np.all(np.hypot(s[:, 0], s[:, 1]) + s[:, 3] <= radius - gap + 1e-12)
+    assert np.all(s[:, 2] - s[:, 3] >= gap - 1e-12)
+    d = np.linalg.norm(s[:, None, :3] - s[None, :, :3], axis=2) - s[:, None, 3] - s[None, :, 3]
+    other = (np.arange(len(s)) // k)[:, None] != (np.arange(len(s)) // k)[None, :]
+    assert np.all(d[other] >= gap - 1e-12)
+    # each placed clump is the template moved rigidly
+    for i in range(n):
+        body = (s[i * k:(i + 1) * k, :3] - fill.centres[i]) @ cf.rotation_matrix(fill.quats[i])
+        np.testing.assert_allclose(body, template[:, :3], atol=1e-12)
+
+
+def test_clump_fill_refuses_a_cylinder_narrower_than_the_clump():
+    with pytest.raises(ValueError, match="bounding radius"):
+        cf.fill_cylinder(ct.stand_in(), 3, 0.1, seed=0)
