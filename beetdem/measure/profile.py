@@ -231,7 +231,8 @@ def flank_points(boundary: Boundary, low_fraction: float, high_fraction: float, 
             f"the pile's {side} flank runs out of the image above {low_fraction:.0%} of its "
             f"height: its {side} toe must be inside the frame"
         )
-    u = np.where(missing, past_end, edge[np.minimum(first, max(outward.size - 1, 0))] if outward.size else past_end)
+    u = np.full(levels.size, past_end)
+    u[~missing] = edge[first[~missing]]
     return u, levels
 
 
