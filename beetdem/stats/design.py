@@ -40,11 +40,14 @@ def central_composite(k: int, n_center: int, alpha: float | None = None) -> np.n
 
     ``alpha`` defaults to the rotatable :func:`rotatable_alpha` (k).
 
+    A CCD always has at least as many runs as the full quadratic model has terms
+    (2^k + 2k >= 1 + 2k + k(k−1)/2); fitting a smaller design is refused by
+    :func:`beetdem.stats.rsm.fit_quadratic_surface`.
+
     Raises
     ------
     ValueError
-        If the design has fewer runs than the full quadratic model has terms, or
-        its arguments are invalid.
+        If its arguments are invalid.
     """
     if int(k) != k or k < 1:
         raise ValueError(f"number of factors must be a positive integer, got {k!r}")
@@ -59,13 +62,7 @@ def central_composite(k: int, n_center: int, alpha: float | None = None) -> np.n
     for i in range(k):
         axial[2 * i, i] = -a
         axial[2 * i + 1, i] = a
-    design = np.vstack([factorial, axial, np.zeros((n_center, k))])
-    p = quadratic_term_count(k)
-    if design.shape[0] < p:
-        raise ValueError(
-            f"a CCD with k={k} and {n_center} centre points has {design.shape[0]} runs, fewer than "
-            f"the {p} terms of the full quadratic model")
-    return design
+    return np.vstack([factorial, axial, np.zeros((n_center, k))])
 
 
 def coded_to_natural(coded, levels: FactorLevels) -> np.ndarray:

@@ -41,3 +41,19 @@ def test_every_reported_disagreement_cites_an_item_of_notes():
     for r in differing:
         m = re.search(r"NOTES\.md item (\d+)", r.note)
         assert m and m.group(1) in numbers, f"{r.quantity}: disagreement without a NOTES.md item ({r.note!r})"
+
+
+def test_paper_stats_with_a_missing_column_is_a_one_line_error(tmp_path, monkeypatch, capsys):
+    import shutil
+
+    import beetdem.reference as ref
+
+    paper = tmp_path / "paper"
+    shutil.copytree(reference_dir("paper"), paper)
+    t2 = paper / "table2_restitution.csv"
+    t2.write_text(t2.read_text().replace("rebound_height_y1_mm", "rebound_mm"))
+    monkeypatch.setattr(ref, "reference_dir", lambda kind="paper": tmp_path / kind)
+    assert main(["paper-stats"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert "table2_restitution.csv lacks column(s) 'rebound_height_y1_mm'" in err
