@@ -270,6 +270,10 @@ def _rsm() -> list[Comparison]:
         key = "intercept" if term == "Intercept" else term
         out.append(_cmp("3.4.3 Eq. 9 (Table 7)", f"eq9 {key}", printed[key], value))
     out.append(_cmp("3.4.3 Eq. 9 (Table 7)", "eq9 R^2", printed["r_squared"], surface.r_squared))
+    out.append(Comparison("3.4.3 Eq. 9 (Table 7)", "eq9 adjusted R^2", "", surface.adj_r_squared, 0.0,
+                          "not printed by the paper", "info"))
+    out.append(Comparison("3.4.3 Eq. 9 (Table 7)", "eq9 predicted R^2 (PRESS)", "", surface.predicted_r_squared,
+                          0.0, "not printed by the paper", "info"))
     t8 = load_paper_table("table8_anova", ("source", "sum_of_squares", "df", "f_value", "p_value", "p_below"),
                           raw=True)
     rows = table8_anova("exact", 3)
