@@ -1,0 +1,276 @@
+"""Multi-sphere filling of a watertight mesh: N spheres with radii in [rmin, rmax].
+
+Two stages, both in the canonical body frame of the mesh (:mod:`.mesh`):
+
+1. *Greedy inscribed spheres.*  The mesh is voxelised (exact ray parity,
+   :mod:`.voxels`) and the Euclidean distance transform of the solid,
+   D(p) − h/2 (scipy.ndimage; h the voxel pitch, the half-cell corrects for the
+   surface lying between an inside and an outside cell centre), estimates the
+   radius of the largest sphere centred at p that stays inside.  Repeatedly, the
+   centre is put at the deepest point of the part of the solid not yet covered
+   (maximum of the distance transform of the uncovered cells) and the radius is
+   D(p) − h/2 clipped to [rmin, rmax].
+2. *Optimisation.*  Centres and radii are moved to minimise the volume of the
+   symmetric difference between the union of spheres and the solid,
+
+       J = Σ_p h³ (u(p) − m(p))²,   u(p) = 1 − Π_i (1 − σ((r_i − |p − c_i|)/ε)),
+
+   over the cells p of a padded grid, m(p) ∈ {0, 1} the solid's indicator and σ
+   the logistic function (a smooth union of width ε = h/2).  L-BFGS-B
+   (scipy.optimize) with the analytic gradient keeps every radius in
+   [rmin, rmax].
+
+The ``seed`` only adds a tiny (10⁻³ h) deterministic perturbation to the greedy
+centres before the optimisation (it breaks exact ties on symmetric shapes); the
+result is a deterministic function of (mesh, parameters, seed).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import fft as sp_fft
+from scipy import ndimage, optimize
+
+from beetdem._jit import kernel
+
+from .mesh import check_mesh, to_principal_frame
+from .voxels import grid_around, inside_mask
+
+
+@dataclass(frozen=True)
+class ClumpParameters:
+    """Inputs of :func:`fill_spheres` (SI units).
+
+    n_spheres N ≥ 1; rmin ≤ rmax [m]; pitch voxel size [m] (default: the
+    solid's longest extent / 48); max_iter L-BFGS-B iterations (0: greedy only);
+    seed for the tie-breaking perturbation.
+    """
+
+    n_spheres: int
+    rmin: float
+    rmax: float
+    pitch: float | None = None
+    max_iter: int = 300
+    volume_weight: float = 1.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if int(self.n_spheres) != self.n_spheres or self.n_spheres < 1:
+            raise ValueError(f"number of spheres must be an integer >= 1, got {self.n_spheres}")
+        if not (np.isfinite(self.rmin) and self.rmin > 0):
+            raise ValueError(f"rmin must be > 0 m, got {self.rmin}")
+        if not (np.isfinite(self.rmax) and self.rmax >= self.rmin):
+            raise ValueError(f"rmin must not exceed rmax: rmin = {self.rmin} m > rmax = {self.rmax} m")
+        if self.pitch is not None and not (np.isfinite(self.pitch) and self.pitch > 0):
+            raise ValueError(f"voxel pitch must be > 0 m, got {self.pitch}")
+        if not (np.isfinite(self.volume_weight) and self.volume_weight >= 0):
+            raise ValueError(f"volume_weight must be >= 0, got {self.volume_weight}")
+        if self.max_iter < 0:
+            raise ValueError(f"max_iter must be >= 0, got {self.max_iter}")
+
+    def as_dict(self) -> dict:
+        return dict(n_spheres=int(self.n_spheres), rmin=float(self.rmin), rmax=float(self.rmax),
+                    pitch=None if self.pitch is None else float(self.pitch),
+                    max_iter=int(self.max_iter), volume_weight=float(self.volume_weight),
+                    seed=int(self.seed))
+
+
+@dataclass(frozen=True)
+class Clump:
+    """Spheres filling a solid, in the solid's canonical body frame.
+
+    centres (N, 3) [m]; radii (N,) [m]; pitch the voxel size used [m];
+    objective the final smoothed symmetric-difference volume J over the solid's volume [-];
+    frame the :class:`~.mesh.PrincipalFrame` of the input mesh;
+    mesh the checked input mesh in its body frame.
+    """
+
+    centres: np.ndarray
+    radii: np.ndarray
+    pitch: float
+    objective: float
+    iterations: int
+    frame: object
+    mesh: object
+    parameters: ClumpParameters
+
+
+def _ball(radius: float, h: float) -> np.ndarray:
+    """Cells of pitch h whose centres lie within ``radius`` of a cell centre (odd cube)."""
+    k = int(np.floor(radius / h))
+    ax = np.arange(-k, k + 1) * h
+    return (ax[:, None, None] ** 2 + ax[None, :, None] ** 2 + ax[None, None, :] ** 2 <= radius * radius)
+
+
+def _greedy(body, params: ClumpParameters, h: float):
+    """Stage 1: greedy inscribed spheres that each cover the most uncovered solid.
+
+    On a grid of pitch h_g = max(h, rmin/4), every solid cell p is a candidate
+    centre with radius r(p) = clip(D(p) − h_g/2, rmin, rmax).  Each step takes the
+    candidate whose ball holds the most uncovered solid cells minus the cells
+    outside the solid (ball sums by FFT convolution, radii binned to at most 8
+    levels, each candidate scored with the level just below its radius).
+    """
+    lo, hi = body.bounds
+    hg = max(h, params.rmin / 4.0)
+    grid = grid_around(lo, hi, hg, pad=int(np.ceil(params.rmin / hg)) + 1)
+    mask = inside_mask(body, grid)
+    if not mask.any():
+        raise ValueError(f"voxel pitch {hg:g} m is too coarse for a solid of extent {np.max(hi - lo):g} m")
+    pts = grid.points().reshape(grid.shape + (3,))
+    depth = ndimage.distance_transform_edt(mask, sampling=hg) - 0.5 * hg
+    radius = np.clip(depth, params.rmin, params.rmax)
+    n_levels = int(min(8, max(1, np.ceil((params.rmax - params.rmin) / hg) + 1)))
+    levels = np.linspace(params.rmin, params.rmax, n_levels)
+    level_of = np.clip(np.searchsorted(levels, radius + 1e-12 * hg, side="right") - 1, 0, n_levels - 1)
+    # all balls embedded, centred, in the largest one's box: one padded FFT size
+    big = _ball(levels[-1], hg).shape[0]
+    half = big // 2
+    full = tuple(int(n + big - 1) for n in mask.shape)
+    fshape = tuple(sp_fft.next_fast_len(n, real=True) for n in full)
+    used = np.unique(level_of[mask])
+    kernels = {}
+    for k in used:
+        ball = _ball(levels[k], hg)
+        off = half - ball.shape[0] // 2
+        box = np.zeros((big, big, big))
+        box[off:off + ball.shape[0], off:off + ball.shape[0], off:off + ball.shape[0]] = ball
+        kernels[k] = sp_fft.rfftn(box, fshape)
+    crop = tuple(slice(half, half + n) for n in mask.shape)
+    uncovered = mask.copy()
+    centres, radii = [], []
+    for _ in range(int(params.n_spheres)):
+        value = sp_fft.rfftn(uncovered.astype(float) - (~mask).astype(float), fshape)
+        score = np.full(mask.shape, -np.inf)
+        for k in used:
+            cand = mask & (level_of == k)
+            gain = sp_fft.irfftn(value * kernels[k], fshape)[crop]
+            score[cand] = gain[cand]
+        idx = np.unravel_index(int(np.argmax(score)), mask.shape)
+        c, r = pts[idx], float(radius[idx])
+        centres.append(c)
+        radii.append(r)
+        uncovered &= np.sum((pts - c) ** 2, axis=-1) > r * r
+    return np.array(centres), np.array(radii)
+
+
+@kernel
+def _soft_union_mismatch(pts, target, centres, radii, width):
+    """Σ_p (u(p) − m(p))², Σ_p u(p) and their gradients w.r.t. centres and radii.
+
+    u(p) = 1 − Π_i (1 − σ(t_i)), t_i = (r_i − |p − c_i|)/w, with the C¹
+    smoothstep σ(t) = 1/2 + 3t/4 − t³/4 on [−1, 1] (0 below, 1 above): a point
+    more than w inside a sphere has u = 1 and no gradient, so most pairs cost one
+    squared distance.  Returns (Σ(u − m)², ∂/∂c (n, 3), ∂/∂r (n,), Σu, ∂Σu/∂c, ∂Σu/∂r).
+    """
+    n = radii.shape[0]
+    total = 0.0
+    occupied = 0.0
+    grad_c = np.zeros((n, 3))
+    grad_r = np.zeros(n)
+    occ_c = np.zeros((n, 3))
+    occ_r = np.zeros(n)
+    sig = np.empty(n)
+    dist = np.empty(n)
+    for p in range(pts.shape[0]):
+        prod = 1.0
+        full = False
+        for i in range(n):
+            dx = pts[p, 0] - centres[i, 0]
+            dy = pts[p, 1] - centres[i, 1]
+            dz = pts[p, 2] - centres[i, 2]
+            d2 = dx * dx + dy * dy + dz * dz
+            outer = radii[i] + width
+            sig[i] = 0.0
+            if d2 >= outer * outer:
+                continue
+            inner = radii[i] - width
+            if inner > 0.0 and d2 <= inner * inner:
+                full = True
+                break
+            d = np.sqrt(d2)
+            dist[i] = d
+            t = (radii[i] - d) / width
+            if t >= 1.0:
+                full = True
+                break
+            sig[i] = 0.5 + 0.75 * t - 0.25 * t * t * t
+            prod *= 1.0 - sig[i]
+        if full:
+            resid = 1.0 - target[p]
+            total += resid * resid
+            occupied += 1.0
+            continue
+        resid = 1.0 - prod - target[p]
+        total += resid * resid
+        occupied += 1.0 - prod
+        for i in range(n):
+            if sig[i] == 0.0:
+                continue
+            t = (radii[i] - dist[i]) / width
+            # ∂u/∂r_i = Π_{j≠i}(1 − σ_j) · σ'(t_i) / w
+            du = prod / (1.0 - sig[i]) * 0.75 * (1.0 - t * t) / width
+            d = max(dist[i], 1e-12)
+            for k in range(3):
+                unit = (pts[p, k] - centres[i, k]) / d      # ∂u/∂c_i = du · unit
+                grad_c[i, k] += 2.0 * resid * du * unit
+                occ_c[i, k] += du * unit
+            grad_r[i] += 2.0 * resid * du
+            occ_r[i] += du
+    return total, grad_c, grad_r, occupied, occ_c, occ_r
+
+
+def _objective(x, pts, target, n, eps, h3, volume, volume_weight, scale):
+    """J/V + w·((V_u − V)/V)² and its gradient; x = (centres/scale, radii/scale)."""
+    c = np.ascontiguousarray(x[: 3 * n].reshape(n, 3) * scale)
+    r = np.ascontiguousarray(x[3 * n:] * scale)
+    total, grad_c, grad_r, occ, occ_c, occ_r = _soft_union_mismatch(pts, target, c, r, eps)
+    rel = (h3 * occ - volume) / volume
+    f = h3 * total / volume + volume_weight * rel * rel
+    gc = h3 * grad_c / volume + 2.0 * volume_weight * rel * h3 * occ_c / volume
+    gr = h3 * grad_r / volume + 2.0 * volume_weight * rel * h3 * occ_r / volume
+    return f, scale * np.concatenate([gc.ravel(), gr])
+
+
+def fill_spheres(mesh, params: ClumpParameters) -> Clump:
+    """Fill a watertight mesh with ``params.n_spheres`` spheres (see module docstring).
+
+    The mesh is checked (:func:`~.mesh.check_mesh`) and moved to its canonical
+    body frame first, so the clump is expressed there.
+    """
+    solid = check_mesh(mesh)
+    body, frame = to_principal_frame(solid)
+    lo, hi = body.bounds
+    h = params.pitch if params.pitch is not None else float(np.max(hi - lo)) / 48.0
+    pad = int(np.ceil(0.5 * params.rmin / h)) + 1
+    grid = grid_around(lo, hi, h, pad=pad)
+    mask = inside_mask(body, grid)
+    if mask.sum() < 8:
+        raise ValueError(f"voxel pitch {h:g} m is too coarse for a solid of extent {np.max(hi - lo):g} m")
+    pts = grid.points().reshape(grid.shape + (3,))
+    centres, radii = _greedy(body, params, h)
+    rng = np.random.default_rng(params.seed)
+    centres = centres + 1e-3 * h * rng.standard_normal(centres.shape)
+    n = len(radii)
+    scale = float(params.rmax)
+    flat = pts.reshape(-1, 3)
+    target = mask.ravel().astype(float)
+    eps = h                                   # half-width of the smooth surface
+    x0 = np.concatenate([centres.ravel(), radii]) / scale
+    args = (flat, target, n, eps, h**3, float(body.volume), float(params.volume_weight), scale)
+    objective = _objective(x0, *args)[0]
+    iterations = 0
+    if params.max_iter > 0:
+        box_lo, box_hi = grid.origin, grid.origin + np.array(grid.shape) * h
+        bounds = ([(box_lo[k] / scale, box_hi[k] / scale) for _ in range(n) for k in range(3)]
+                  + [(params.rmin / scale, params.rmax / scale)] * n)
+        res = optimize.minimize(_objective, x0, args=args, jac=True,
+                                method="L-BFGS-B", bounds=bounds,
+                                options=dict(maxiter=int(params.max_iter), ftol=1e-7, gtol=1e-7))
+        x0, objective, iterations = res.x, float(res.fun), int(res.nit)
+    centres = x0[: 3 * n].reshape(n, 3) * scale
+    radii = np.clip(x0[3 * n:] * scale, params.rmin, params.rmax)
+    return Clump(centres=centres, radii=radii, pitch=float(h), objective=float(objective),
+                 iterations=iterations, frame=frame, mesh=body, parameters=params)
