@@ -217,8 +217,9 @@ def _bench() -> list[Comparison]:
                                                 float(q["rolling_horizontal_distance_L_mm"]))
     out.append(_cmp("2.2.1 Eq. 4", "mu_r from S, beta, L", q["rolling_friction_mu_r"], mur))
     for end in ("min", "max"):
-        e = stats.restitution_from_heights(450.0, float(q[f"rebound_range_{end}_H1_mm"]))
-        out.append(_cmp("2.2.1 Eq. 1", f"e range {end} (H0 = 450 mm)", q[f"restitution_range_{end}_e"], e))
+        e = stats.restitution_from_heights(float(q["rebound_range_drop_height_H0_mm"]),
+                                           float(q[f"rebound_range_{end}_H1_mm"]))
+        out.append(_cmp("2.2.1 Eq. 1", f"e range {end} (H0 = {q['rebound_range_drop_height_H0_mm']} mm)", q[f"restitution_range_{end}_e"], e))
     return out
 
 

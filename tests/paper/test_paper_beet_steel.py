@@ -38,7 +38,8 @@ def test_restitution_per_drop_height_is_0_491_0_492_0_487():
 def test_restitution_range_0_41_to_0_56_from_rebound_range_at_450_mm():
     q = quantities("measured_bench")
     for end in ("min", "max"):
-        e = stats.restitution_from_heights(450.0, float(q[f"rebound_range_{end}_H1_mm"]))
+        e = stats.restitution_from_heights(float(q["rebound_range_drop_height_H0_mm"]),
+                                           float(q[f"rebound_range_{end}_H1_mm"]))
         assert_printed(e, q[f"restitution_range_{end}_e"], f"e range {end}")
 
 
@@ -46,7 +47,7 @@ def test_rebound_range_at_450_mm_is_mean_plus_minus_one_std():
     """The 'range' 75.76-141.92 mm is exactly 108.84 ∓ 33.08 mm, not a min-max (NOTES.md)."""
     q = quantities("measured_bench")
     t = load_paper_table("measured_rebound", ("drop_height_H0_mm", "rebound_mean_H1_mm", "rebound_std_H1_mm"))
-    r = t[t["drop_height_H0_mm"] == 450].iloc[0]
+    r = t[t["drop_height_H0_mm"] == float(q["rebound_range_drop_height_H0_mm"])].iloc[0]
     assert_printed(r["rebound_mean_H1_mm"] - r["rebound_std_H1_mm"], q["rebound_range_min_H1_mm"], "min")
     assert_printed(r["rebound_mean_H1_mm"] + r["rebound_std_H1_mm"], q["rebound_range_max_H1_mm"], "max")
 
