@@ -209,6 +209,11 @@ def _bench() -> list[Comparison]:
         e = stats.restitution_from_heights(float(r["drop_height_H0_mm"]), float(r["rebound_mean_H1_mm"]))
         out.append(_cmp("2.2.1 Eq. 1", f"e at H0 = {r['drop_height_H0_mm']} mm", r["restitution_e"], e))
     q = quantities("measured_bench")
+    for end in ("min", "max"):
+        e = stats.restitution_from_heights(float(q["rebound_range_drop_height_H0_mm"]),
+                                           float(q[f"rebound_range_{end}_H1_mm"]))
+        out.append(_cmp("2.2.1 Eq. 1", f"e range {end} (H0 = {q['rebound_range_drop_height_H0_mm']} mm)",
+                        q[f"restitution_range_{end}_e"], e))
     alpha = float(q["sliding_angle_alpha_deg"])
     out.append(_cmp("2.2.1 Eq. 2", "mu_s = tan(alpha)", q["static_friction_mu_s"],
                     stats.static_friction_from_angle(alpha)))
@@ -216,10 +221,6 @@ def _bench() -> list[Comparison]:
                                                 float(q["rolling_incline_angle_beta_deg"]),
                                                 float(q["rolling_horizontal_distance_L_mm"]))
     out.append(_cmp("2.2.1 Eq. 4", "mu_r from S, beta, L", q["rolling_friction_mu_r"], mur))
-    for end in ("min", "max"):
-        e = stats.restitution_from_heights(float(q["rebound_range_drop_height_H0_mm"]),
-                                           float(q[f"rebound_range_{end}_H1_mm"]))
-        out.append(_cmp("2.2.1 Eq. 1", f"e range {end} (H0 = {q['rebound_range_drop_height_H0_mm']} mm)", q[f"restitution_range_{end}_e"], e))
     return out
 
 

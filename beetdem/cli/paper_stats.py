@@ -43,14 +43,14 @@ def run(args) -> int:
     if args.json:
         print(json.dumps({"comparisons": [r.as_dict() for r in records], "summary": summary(records)}, indent=1))
         return 0
-    header = f"{'quantity':<52} {'paper':>10} {'beetdem':>12} {'diff':>11} {'tol':>8}  status"
+    header = f"{'quantity':<56} {'paper':>10} {'beetdem':>12} {'diff':>11} {'tol':>8}  status"
     section = None
     for r in records:
         if r.section != section:
             section = r.section
             print(f"\n== {section}\n{header}")
         paper = ("<" if r.relation == "below" else "") + (r.paper_text or "-")
-        line = (f"{r.quantity:<52} {paper:>10} {_fmt(r.beetdem):>12} {_fmt(r.difference):>11} "
+        line = (f"{r.quantity:<56} {paper:>10} {_fmt(r.beetdem):>12} {_fmt(r.difference):>11} "
                 f"{_fmt(r.tolerance) if r.relation == 'approx' else '':>8}  {STATUS[r.agrees]}")
         print(line + (f"  ({r.note})" if r.note and r.agrees is not True or r.relation == "info" else ""))
     s = summary(records)
