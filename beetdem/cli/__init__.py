@@ -15,6 +15,8 @@ import sys
 COMMAND_MODULES = (
     "paper_stats",
     "repose_angle",
+    "clump",
+    "beet",
 )
 
 
