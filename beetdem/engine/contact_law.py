@@ -1,0 +1,224 @@
+"""Contact law: Hertz–Mindlin (no slip) normal and tangential forces and rolling friction.
+
+Composed in one place, :func:`resolve_contact`, from three sub-models with one
+signature each (the LIGGGHTS pattern ``hertz tangential history rolling_friction``):
+
+* normal  — Hertz spring with Tsuji-style damping, exactly as the EDEM help
+  page "The Hertz-Mindlin (no slip) Model" states it:
+  Fn = 4/3 E* √R* δ^{3/2};  Fn^d = −2 √(5/6) β √(Sn m*) vn,  Sn = 2 E* √(R* δ),
+  β = ln e / √(ln² e + π²).
+* tangential — Mindlin no-slip spring with history: Ft = −St δt, St = 8 G* √(R* δ),
+  Ft^d = −2 √(5/6) β √(St m*) vt, Coulomb |Ft| ≤ μs |Fn| with the history scaled
+  back on sliding (LAMMPS/LIGGGHTS ``tangential history``).
+* rolling — ``cdt`` (EDEM standard, type A, Sakaguchi 1993): τ_i = −μr |Fn| R_i ω̂_i,
+  applied per body by the integrator (:mod:`beetdem.engine.integrate`) so that it
+  can never reverse a spin within one step; ``epsd`` (type C, Ai et al. 2011,
+  LIGGGHTS ``epsd``): rolling spring kr = 2.25 Sn μr² R*², torque capped at
+  μr R* |Fn|, viscous damping Cr = 2 ηr √(Ir kr) while below the cap.
+
+The total normal force is not clipped at zero by default (EDEM and LIGGGHTS
+default; then a Hertzian impact returns the input restitution exactly); with
+``clip`` it is, which raises the achieved restitution, markedly for small e.
+
+Effective quantities (EDEM): 1/E* = (1−ν1²)/E1 + (1−ν2²)/E2, 1/G* = (2−ν1)/G1 +
+(2−ν2)/G2, 1/R* = 1/R1 + 1/R2 (a wall has R = ∞), m* = m1 m2/(m1 + m2) with body
+masses (a wall has m = ∞).
+"""
+
+import math
+
+import numpy as np
+
+from beetdem._jit import kernel
+from beetdem.materials import ROLLING_MODELS, Interaction, Material
+
+ROLL_NONE, ROLL_CDT, ROLL_EPSD = 0, 1, 2
+_ROLL_CODE = {"none": ROLL_NONE, "cdt": ROLL_CDT, "epsd": ROLL_EPSD}
+assert set(_ROLL_CODE) == set(ROLLING_MODELS)
+
+# Columns of the per-material-pair parameter table (built once at set-up).
+P_ESTAR, P_GSTAR, P_BETA, P_MUS, P_MUR, P_ROLL, P_ETA_R = range(7)
+N_PAIR_PARAMS = 7
+
+
+def damping_ratio_beta(restitution: float) -> float:
+    """β = ln e / √(ln² e + π²)  (≤ 0; 0 for e = 1)."""
+    ln_e = math.log(restitution)
+    return ln_e / math.sqrt(ln_e * ln_e + math.pi * math.pi)
+
+
+def pair_parameter_table(materials: list[Material],
+                         interactions: dict[tuple[str, str], Interaction]) -> np.ndarray:
+    """Mix per-material properties and per-pair interactions into a (nm, nm, 7) table.
+
+    Every pair of materials that can meet must have an :class:`Interaction`;
+    the key order does not matter.
+    """
+    nm = len(materials)
+    table = np.full((nm, nm, N_PAIR_PARAMS), np.nan)
+    for a, ma in enumerate(materials):
+        for b, mb in enumerate(materials):
+            inter = interactions.get((ma.name, mb.name)) or interactions.get((mb.name, ma.name))
+            if inter is None:
+                continue
+            e_star = 1.0 / ((1 - ma.poisson_ratio**2) / ma.youngs_modulus
+                            + (1 - mb.poisson_ratio**2) / mb.youngs_modulus)
+            g_star = 1.0 / ((2 - ma.poisson_ratio) / ma.shear_modulus
+                            + (2 - mb.poisson_ratio) / mb.shear_modulus)
+            table[a, b] = (e_star, g_star, damping_ratio_beta(inter.restitution),
+                           inter.static_friction, inter.rolling_friction,
+                           _ROLL_CODE[inter.rolling_model], inter.rolling_damping)
+    return table
+
+
+@kernel
+def normal_hertz(delta, vn, rstar, mstar, estar, beta, clip):
+    """Total normal force along n (positive = repulsive) and normal stiffness Sn.
+
+    vn is the normal relative velocity (v_i − v_j)·n, negative while approaching.
+    """
+    sqrt_rd = math.sqrt(rstar * delta)
+    f_elastic = 4.0 / 3.0 * estar * sqrt_rd * delta
+    sn = 2.0 * estar * sqrt_rd
+    gamma_n = -2.0 * math.sqrt(5.0 / 6.0) * beta * math.sqrt(sn * mstar)
+    fn = f_elastic - gamma_n * vn
+    if clip and fn < 0.0:
+        fn = 0.0
+    return fn, f_elastic, sn
+
+
+@kernel
+def tangential_mindlin(nx, ny, nz, vtx, vty, vtz, utx, uty, utz, hist, delta, rstar,
+                       mstar, gstar, beta, mu_s, fn_total, dt):
+    """Tangential force (3-vector) with a history spring, updated in place.
+
+    ``hist`` holds the tangential displacement δt [m]; it is first rotated into
+    the current tangent plane (magnitude kept), then incremented by u_t·dt with
+    u_t the mid-step tangential velocity; v_t (end-of-step prediction) drives the
+    dashpot.  On sliding the force is scaled to μs|Fn| and δt set consistent with it.
+    Returns (ftx, fty, ftz, elastic_energy).
+    """
+    hx, hy, hz = hist[0], hist[1], hist[2]
+    mag0 = math.sqrt(hx * hx + hy * hy + hz * hz)
+    dn = hx * nx + hy * ny + hz * nz
+    hx -= dn * nx
+    hy -= dn * ny
+    hz -= dn * nz
+    mag1 = math.sqrt(hx * hx + hy * hy + hz * hz)
+    if mag1 > 0.0:
+        s = mag0 / mag1
+        hx *= s
+        hy *= s
+        hz *= s
+    hx += utx * dt
+    hy += uty * dt
+    hz += utz * dt
+    st = 8.0 * gstar * math.sqrt(rstar * delta)
+    gamma_t = -2.0 * math.sqrt(5.0 / 6.0) * beta * math.sqrt(st * mstar)
+    fx = -st * hx - gamma_t * vtx
+    fy = -st * hy - gamma_t * vty
+    fz = -st * hz - gamma_t * vtz
+    fmag = math.sqrt(fx * fx + fy * fy + fz * fz)
+    fmax = mu_s * abs(fn_total)
+    if fmag > fmax:
+        ratio = fmax / fmag
+        fx *= ratio
+        fy *= ratio
+        fz *= ratio
+        if st > 0.0:
+            hx = -(fx + gamma_t * vtx) / st
+            hy = -(fy + gamma_t * vty) / st
+            hz = -(fz + gamma_t * vtz) / st
+    hist[0] = hx
+    hist[1] = hy
+    hist[2] = hz
+    energy = 0.5 * st * (hx * hx + hy * hy + hz * hz)
+    return fx, fy, fz, energy
+
+
+@kernel
+def rolling_epsd(nx, ny, nz, wx, wy, wz, px, py, pz, rhist, sn, rstar, mu_r, eta_r,
+                 inertia_r, fn_total, dt):
+    """Type C elastic–plastic spring–dashpot rolling torque on body i (Ai et al. 2011).
+
+    w: mid-step relative angular velocity ω_i − ω_j; p: its end-of-step
+    prediction (for the dashpot).  ``rhist`` is the rolling spring's angle
+    vector [rad], kept in the tangent plane.  kr = 2.25 Sn μr² R*², |M| ≤ μr R* |Fn|.
+    """
+    wn = wx * nx + wy * ny + wz * nz
+    wx -= wn * nx
+    wy -= wn * ny
+    wz -= wn * nz
+    pn = px * nx + py * ny + pz * nz
+    px -= pn * nx
+    py -= pn * ny
+    pz -= pn * nz
+    hx, hy, hz = rhist[0], rhist[1], rhist[2]
+    dn = hx * nx + hy * ny + hz * nz
+    hx = hx - dn * nx + wx * dt
+    hy = hy - dn * ny + wy * dt
+    hz = hz - dn * nz + wz * dt
+    kr = 2.25 * sn * mu_r * mu_r * rstar * rstar
+    mx = -kr * hx
+    my = -kr * hy
+    mz = -kr * hz
+    mmax = mu_r * rstar * abs(fn_total)
+    mmag = math.sqrt(mx * mx + my * my + mz * mz)
+    if mmag > mmax:
+        s = mmax / mmag
+        mx *= s
+        my *= s
+        mz *= s
+        if kr > 0.0:
+            hx = -mx / kr
+            hy = -my / kr
+            hz = -mz / kr
+    else:
+        cr = 2.0 * eta_r * math.sqrt(inertia_r * kr)
+        mx -= cr * px
+        my -= cr * py
+        mz -= cr * pz
+    rhist[0] = hx
+    rhist[1] = hy
+    rhist[2] = hz
+    return mx, my, mz
+
+
+@kernel
+def resolve_contact(params, clip, dt, nx, ny, nz, delta, rstar, mstar, inertia_r,
+                    uhx, uhy, uhz, vpx, vpy, vpz, whx, why, whz, wpx, wpy, wpz,
+                    hist, rhist, arm_i, arm_j):
+    """The one compositor: normal, then tangential, then rolling sub-model.
+
+    params: one row of the pair table; n points from partner j to body i;
+    uh* / vp*: relative velocity of i's contact point w.r.t. j's, mid-step and
+    predicted end-of-step; wh* / wp*: the same for relative angular
+    velocity.  arm_i / arm_j: distance contact point → centre of mass of each
+    body (arm_j = 0 for a wall).
+    Returns (fx, fy, fz, mx, my, mz, roll_i, roll_j, energy): force on i, epsd
+    rolling torque on i (j gets −M), cdt rolling torque magnitudes of each body,
+    elastic energy stored in the contact.
+    """
+    estar = params[P_ESTAR]
+    vn_p = vpx * nx + vpy * ny + vpz * nz
+    fn, f_el, sn = normal_hertz(delta, vn_p, rstar, mstar, estar, params[P_BETA], clip)
+    un_h = uhx * nx + uhy * ny + uhz * nz
+    ftx, fty, ftz, e_t = tangential_mindlin(
+        nx, ny, nz, vpx - vn_p * nx, vpy - vn_p * ny, vpz - vn_p * nz,
+        uhx - un_h * nx, uhy - un_h * ny, uhz - un_h * nz, hist, delta, rstar,
+        mstar, params[P_GSTAR], params[P_BETA], params[P_MUS], fn, dt)
+    mx = 0.0
+    my = 0.0
+    mz = 0.0
+    roll_i = 0.0
+    roll_j = 0.0
+    model = int(params[P_ROLL])
+    mu_r = params[P_MUR]
+    if model == ROLL_CDT:
+        roll_i = mu_r * abs(fn) * arm_i
+        roll_j = mu_r * abs(fn) * arm_j
+    elif model == ROLL_EPSD:
+        mx, my, mz = rolling_epsd(nx, ny, nz, whx, why, whz, wpx, wpy, wpz,
+                                  rhist, sn, rstar, mu_r, params[P_ETA_R], inertia_r, fn, dt)
+    energy = 8.0 / 15.0 * estar * math.sqrt(rstar) * delta**2.5 + e_t
+    return (fn * nx + ftx, fn * ny + fty, fn * nz + ftz, mx, my, mz, roll_i, roll_j, energy)

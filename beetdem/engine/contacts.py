@@ -1,0 +1,266 @@
+"""Per-step contact kernels: element–element pairs and element–wall slots.
+
+Each contact writes only its own output row (race-free); the per-body sums are
+formed afterwards in a fixed order by :mod:`beetdem.engine.integrate`.
+"""
+
+import math
+
+from beetdem._jit import kernel, prange
+from beetdem.engine.contact_law import resolve_contact
+from beetdem.engine.rotation import cross
+from beetdem.engine.wall_kernels import (FEATURE_EDGE, FEATURE_FACE, FEATURE_VERTEX,
+                                         closest_point_triangle, cylinder_contact,
+                                         plane_contact)
+from beetdem.engine.walls import WALL_CYLINDER, WALL_MESH, WALL_PLANE
+
+EMPTY_KEY = -(2**62)
+MAX_WALL_CONTACTS = 8   # contact slots per element (all walls together)
+MAX_MESH_CANDIDATES = 16
+
+
+@kernel
+def _point_velocity(vel, omega, pos, b, px, py, pz):
+    ox, oy, oz = cross(omega[b, 0], omega[b, 1], omega[b, 2],
+                       px - pos[b, 0], py - pos[b, 1], pz - pos[b, 2])
+    return vel[b, 0] + ox, vel[b, 1] + oy, vel[b, 2] + oz
+
+
+@kernel
+def _mean_inertia(inertia, b):
+    return (inertia[b, 0] + inertia[b, 1] + inertia[b, 2]) / 3.0
+
+
+@kernel(parallel=True)
+def pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred,
+                w_half, w_pred, mass, inertia, body_mat, pair_table, clip, dt,
+                hist, rhist, out_force, out_torque, out_cp, out_roll, out_delta, out_energy):
+    """Hertz–Mindlin forces of every candidate element pair (force on element i)."""
+    for p in prange(n_pairs):
+        i = pair_i[p]
+        j = pair_j[p]
+        rx = elem_pos[i, 0] - elem_pos[j, 0]
+        ry = elem_pos[i, 1] - elem_pos[j, 1]
+        rz = elem_pos[i, 2] - elem_pos[j, 2]
+        d = math.sqrt(rx * rx + ry * ry + rz * rz)
+        delta = elem_radius[i] + elem_radius[j] - d
+        if delta <= 0.0 or d == 0.0:
+            for c in range(3):
+                hist[p, c] = 0.0
+                rhist[p, c] = 0.0
+                out_force[p, c] = 0.0
+                out_torque[p, c] = 0.0
+            out_roll[p, 0] = 0.0
+            out_roll[p, 1] = 0.0
+            out_delta[p] = 0.0
+            out_energy[p] = 0.0
+            continue
+        nx, ny, nz = rx / d, ry / d, rz / d
+        a = elem_radius[i] - 0.5 * delta
+        cpx, cpy, cpz = elem_pos[i, 0] - a * nx, elem_pos[i, 1] - a * ny, elem_pos[i, 2] - a * nz
+        bi = elem_body[i]
+        bj = elem_body[j]
+        ux, uy, uz = _point_velocity(vel_half, w_half, pos, bi, cpx, cpy, cpz)
+        qx, qy, qz = _point_velocity(vel_half, w_half, pos, bj, cpx, cpy, cpz)
+        vx, vy, vz = _point_velocity(vel_pred, w_pred, pos, bi, cpx, cpy, cpz)
+        sx, sy, sz = _point_velocity(vel_pred, w_pred, pos, bj, cpx, cpy, cpz)
+        rstar = elem_radius[i] * elem_radius[j] / (elem_radius[i] + elem_radius[j])
+        mstar = mass[bi] * mass[bj] / (mass[bi] + mass[bj])
+        ii = _mean_inertia(inertia, bi)
+        ij = _mean_inertia(inertia, bj)
+        arm_i = math.sqrt((cpx - pos[bi, 0])**2 + (cpy - pos[bi, 1])**2 + (cpz - pos[bi, 2])**2)
+        arm_j = math.sqrt((cpx - pos[bj, 0])**2 + (cpy - pos[bj, 1])**2 + (cpz - pos[bj, 2])**2)
+        fx, fy, fz, mx, my, mz, roll_i, roll_j, energy = resolve_contact(
+            pair_table[body_mat[bi], body_mat[bj]], clip, dt, nx, ny, nz, delta, rstar, mstar,
+            ii * ij / (ii + ij), ux - qx, uy - qy, uz - qz, vx - sx, vy - sy, vz - sz,
+            w_half[bi, 0] - w_half[bj, 0], w_half[bi, 1] - w_half[bj, 1],
+            w_half[bi, 2] - w_half[bj, 2], w_pred[bi, 0] - w_pred[bj, 0],
+            w_pred[bi, 1] - w_pred[bj, 1], w_pred[bi, 2] - w_pred[bj, 2],
+            hist[p], rhist[p], arm_i, arm_j)
+        out_force[p, 0], out_force[p, 1], out_force[p, 2] = fx, fy, fz
+        out_torque[p, 0], out_torque[p, 1], out_torque[p, 2] = mx, my, mz
+        out_cp[p, 0], out_cp[p, 1], out_cp[p, 2] = cpx, cpy, cpz
+        out_roll[p, 0] = roll_i
+        out_roll[p, 1] = roll_j
+        out_delta[p] = delta
+        out_energy[p] = energy
+
+
+@kernel
+def _mesh_candidates(e, cx, cy, cz, r, t0, t1, tri_cur, tri_vert, tri_edge, tri_key, edge_tris,
+                     edge_verts, edge_key, vert_key, vert_tri_start, vert_tris, cand_f, cand_i):
+    """Contacts of one element with one mesh wall, one per touched feature.
+
+    A face contact always counts; an edge contact only if neither triangle on
+    that edge has a face contact and the edge was not counted yet; a vertex
+    contact only if no triangle around it has a face contact, no edge through it
+    an edge contact, and it was not counted yet.  So an element on the shared
+    edge of two triangles gets one contact, not two, while an element in a
+    concave crease touching both faces gets both.
+    Candidates are written to cand_f[e, k] = (delta, nx, ny, nz, qx, qy, qz) and
+    cand_i[e, k] = (feature, global id, key, kept); returns their count.
+    """
+    nc = 0
+    for tr in range(t0, t1):
+        qx, qy, qz, feat, idx = closest_point_triangle(cx, cy, cz, tri_cur[tr])
+        dx, dy, dz = cx - qx, cy - qy, cz - qz
+        dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+        if dist >= r or nc >= MAX_MESH_CANDIDATES:
+            continue
+        if dist > 0.0:
+            nx, ny, nz = dx / dist, dy / dist, dz / dist
+        else:
+            t = tri_cur[tr]
+            ax, ay, az = t[1, 0] - t[0, 0], t[1, 1] - t[0, 1], t[1, 2] - t[0, 2]
+            bx, by, bz = t[2, 0] - t[0, 0], t[2, 1] - t[0, 1], t[2, 2] - t[0, 2]
+            nx, ny, nz = cross(ax, ay, az, bx, by, bz)
+            nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+            nx, ny, nz = nx / nn, ny / nn, nz / nn
+        if feat == FEATURE_FACE:
+            gid = tr
+            key = tri_key[tr]
+        elif feat == FEATURE_EDGE:
+            gid = tri_edge[tr, idx]
+            key = edge_key[gid]
+        else:
+            gid = tri_vert[tr, idx]
+            key = vert_key[gid]
+        cand_f[e, nc, 0] = r - dist
+        cand_f[e, nc, 1], cand_f[e, nc, 2], cand_f[e, nc, 3] = nx, ny, nz
+        cand_f[e, nc, 4], cand_f[e, nc, 5], cand_f[e, nc, 6] = qx, qy, qz
+        cand_i[e, nc, 0] = feat
+        cand_i[e, nc, 1] = gid
+        cand_i[e, nc, 2] = key
+        cand_i[e, nc, 3] = 1 if feat == FEATURE_FACE else 0
+        nc += 1
+    for k in range(nc):
+        if cand_i[e, k, 0] != FEATURE_EDGE:
+            continue
+        gid = cand_i[e, k, 1]
+        keep = 1
+        for m in range(nc):
+            if cand_i[e, m, 0] == FEATURE_FACE and (cand_i[e, m, 1] == edge_tris[gid, 0]
+                                                    or cand_i[e, m, 1] == edge_tris[gid, 1]):
+                keep = 0
+            if m < k and cand_i[e, m, 0] == FEATURE_EDGE and cand_i[e, m, 1] == gid and cand_i[e, m, 3] == 1:
+                keep = 0
+        cand_i[e, k, 3] = keep
+    for k in range(nc):
+        if cand_i[e, k, 0] != FEATURE_VERTEX:
+            continue
+        gid = cand_i[e, k, 1]
+        keep = 1
+        for m in range(nc):
+            f = cand_i[e, m, 0]
+            if f == FEATURE_FACE:
+                for s in range(vert_tri_start[gid], vert_tri_start[gid + 1]):
+                    if vert_tris[s] == cand_i[e, m, 1]:
+                        keep = 0
+            elif f == FEATURE_EDGE and cand_i[e, m, 3] == 1:
+                eg = cand_i[e, m, 1]
+                if edge_verts[eg, 0] == gid or edge_verts[eg, 1] == gid:
+                    keep = 0
+            elif m < k and f == FEATURE_VERTEX and cand_i[e, m, 1] == gid and cand_i[e, m, 3] == 1:
+                keep = 0
+        cand_i[e, k, 3] = keep
+    return nc
+
+
+@kernel(parallel=True)
+def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_half, w_pred,
+                mass, inertia, body_mat, pair_table, clip, dt,
+                wall_kind, wall_mat, geom_cur, wall_kin, tri_start, tri_cur, tri_vert, tri_edge,
+                tri_key, edge_tris, edge_verts, edge_key, vert_key, vert_tri_start, vert_tris,
+                slot_n, slot_key, slot_wall, slot_hist, slot_rhist, slot_force, slot_torque,
+                slot_cp, slot_roll, slot_delta, slot_energy, cand_f, cand_i, new_f, new_i,
+                overflow):
+    """Element–wall contacts of every element (force on the element), slot by slot."""
+    for e in prange(elem_pos.shape[0]):
+        cx, cy, cz = elem_pos[e, 0], elem_pos[e, 1], elem_pos[e, 2]
+        r = elem_radius[e]
+        n_new = 0
+        for w in range(wall_kind.shape[0]):
+            kind = wall_kind[w]
+            if kind == WALL_MESH:
+                nc = _mesh_candidates(e, cx, cy, cz, r, tri_start[w], tri_start[w + 1], tri_cur,
+                                      tri_vert, tri_edge, tri_key, edge_tris, edge_verts,
+                                      edge_key, vert_key, vert_tri_start, vert_tris, cand_f, cand_i)
+                for k in range(nc):
+                    if cand_i[e, k, 3] == 0:
+                        continue
+                    if n_new >= MAX_WALL_CONTACTS:
+                        overflow[e] = 1
+                        break
+                    for c in range(7):
+                        new_f[e, n_new, c] = cand_f[e, k, c]
+                    new_i[e, n_new, 0] = cand_i[e, k, 2]
+                    new_i[e, n_new, 1] = w
+                    n_new += 1
+            else:
+                if kind == WALL_PLANE:
+                    delta, nx, ny, nz = plane_contact(geom_cur[w], cx, cy, cz, r)
+                else:
+                    delta, nx, ny, nz = cylinder_contact(geom_cur[w], cx, cy, cz, r)
+                if delta <= 0.0:
+                    continue
+                if n_new >= MAX_WALL_CONTACTS:
+                    overflow[e] = 1
+                    continue
+                new_f[e, n_new, 0] = delta
+                new_f[e, n_new, 1], new_f[e, n_new, 2], new_f[e, n_new, 3] = nx, ny, nz
+                new_i[e, n_new, 0] = -(w + 1)
+                new_i[e, n_new, 1] = w
+                n_new += 1
+        b = elem_body[e]
+        for k in range(n_new):
+            delta = new_f[e, k, 0]
+            nx, ny, nz = new_f[e, k, 1], new_f[e, k, 2], new_f[e, k, 3]
+            a = r - 0.5 * delta
+            cpx, cpy, cpz = cx - a * nx, cy - a * ny, cz - a * nz
+            key = new_i[e, k, 0]
+            w = new_i[e, k, 1]
+            hist = new_f[e, k, 15:18]
+            rhist = new_f[e, k, 18:21]
+            for c in range(3):
+                hist[c] = 0.0
+                rhist[c] = 0.0
+            for s in range(slot_n[e]):
+                if slot_key[e, s] == key and slot_wall[e, s] == w:
+                    for c in range(3):
+                        hist[c] = slot_hist[e, s, c]
+                        rhist[c] = slot_rhist[e, s, c]
+                    break
+            kin = wall_kin[w]
+            sx, sy, sz = cross(kin[3], kin[4], kin[5], cpx - kin[6], cpy - kin[7], cpz - kin[8])
+            sx += kin[0]
+            sy += kin[1]
+            sz += kin[2]
+            ux, uy, uz = _point_velocity(vel_half, w_half, pos, b, cpx, cpy, cpz)
+            vx, vy, vz = _point_velocity(vel_pred, w_pred, pos, b, cpx, cpy, cpz)
+            arm = math.sqrt((cpx - pos[b, 0])**2 + (cpy - pos[b, 1])**2 + (cpz - pos[b, 2])**2)
+            fx, fy, fz, mx, my, mz, roll_i, roll_j, energy = resolve_contact(
+                pair_table[body_mat[b], wall_mat[w]], clip, dt, nx, ny, nz, delta, r, mass[b],
+                _mean_inertia(inertia, b), ux - sx, uy - sy, uz - sz, vx - sx, vy - sy, vz - sz,
+                w_half[b, 0] - kin[3], w_half[b, 1] - kin[4], w_half[b, 2] - kin[5],
+                w_pred[b, 0] - kin[3], w_pred[b, 1] - kin[4], w_pred[b, 2] - kin[5],
+                hist, rhist, arm, 0.0)
+            new_f[e, k, 4], new_f[e, k, 5], new_f[e, k, 6] = cpx, cpy, cpz
+            new_f[e, k, 7], new_f[e, k, 8], new_f[e, k, 9] = fx, fy, fz
+            new_f[e, k, 10], new_f[e, k, 11], new_f[e, k, 12] = mx, my, mz
+            new_f[e, k, 13] = roll_i
+            new_f[e, k, 14] = energy
+        for k in range(n_new):
+            slot_key[e, k] = new_i[e, k, 0]
+            slot_wall[e, k] = new_i[e, k, 1]
+            slot_delta[e, k] = new_f[e, k, 0]
+            for c in range(3):
+                slot_cp[e, k, c] = new_f[e, k, 4 + c]
+                slot_force[e, k, c] = new_f[e, k, 7 + c]
+                slot_torque[e, k, c] = new_f[e, k, 10 + c]
+                slot_hist[e, k, c] = new_f[e, k, 15 + c]
+                slot_rhist[e, k, c] = new_f[e, k, 18 + c]
+            slot_roll[e, k] = new_f[e, k, 13]
+            slot_energy[e, k] = new_f[e, k, 14]
+        for k in range(n_new, slot_n[e]):
+            slot_key[e, k] = EMPTY_KEY
+        slot_n[e] = n_new

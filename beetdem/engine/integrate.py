@@ -1,0 +1,154 @@
+"""Time integration of rigid bodies: velocity Verlet for translation, a symplectic
+splitting for rotation (:func:`beetdem.engine.rotation.free_rotation`), and the
+per-body reduction of contact forces in a fixed order.
+
+Velocity-dependent forces (dashpots) are evaluated with the predicted
+end-of-step velocities v(t+dt) ≈ v(t+dt/2) + dt/2·a(t) and spring increments
+with the mid-step velocities, which keeps the scheme second order for the
+damped Hertz–Mindlin law.
+"""
+
+import math
+
+from beetdem._jit import kernel, prange
+from beetdem.engine.rotation import cross, free_rotation, quat_rotate, world_omega
+
+
+@kernel
+def _rolling_kick(b, h, quat, angmom, inertia, omega_dir, roll):
+    """EDEM type-A rolling impulse −min(M_r h, J_stop) ω̂ on body b.
+
+    M_r = Σ μr |Fn| R_i over the body's contacts; ω̂ its angular velocity
+    direction.  J_stop is the impulse that brings the angular velocity along ω̂
+    to zero, so the constant torque can never reverse a spin within a step.
+    """
+    m_r = roll[b]
+    if m_r <= 0.0:
+        return
+    q0, q1, q2, q3 = quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3]
+    wx, wy, wz = world_omega(q0, q1, q2, q3, angmom[b, 0], angmom[b, 1], angmom[b, 2],
+                             inertia[b, 0], inertia[b, 1], inertia[b, 2])
+    w = math.sqrt(wx * wx + wy * wy + wz * wz)
+    if w <= 0.0:
+        return
+    dx, dy, dz = wx / w, wy / w, wz / w
+    omega_dir[b, 0], omega_dir[b, 1], omega_dir[b, 2] = dx, dy, dz
+    ix, iy, iz = world_omega(q0, q1, q2, q3, dx, dy, dz, inertia[b, 0], inertia[b, 1], inertia[b, 2])
+    s = dx * ix + dy * iy + dz * iz  # ω̂ᵀ I⁻¹ ω̂
+    j = min(m_r * h, w / s)
+    angmom[b, 0] -= j * dx
+    angmom[b, 1] -= j * dy
+    angmom[b, 2] -= j * dz
+
+
+@kernel(parallel=True)
+def kick_drift(dt, pos, quat, vel, angmom, force, torque, roll, mass, inertia, vel_pred,
+               w_half, w_pred, omega_dir):
+    """First half kick, drift, and the mid-step / predicted velocities."""
+    h = 0.5 * dt
+    for b in prange(pos.shape[0]):
+        im = 1.0 / mass[b]
+        i1, i2, i3 = inertia[b, 0], inertia[b, 1], inertia[b, 2]
+        for c in range(3):
+            vel[b, c] += h * force[b, c] * im
+            angmom[b, c] += h * torque[b, c]
+        _rolling_kick(b, h, quat, angmom, inertia, omega_dir, roll)
+        for c in range(3):
+            pos[b, c] += dt * vel[b, c]
+            vel_pred[b, c] = vel[b, c] + h * force[b, c] * im
+        q0, q1, q2, q3 = free_rotation(quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3],
+                                       angmom[b, 0], angmom[b, 1], angmom[b, 2], i1, i2, i3, dt)
+        quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3] = q0, q1, q2, q3
+        wx, wy, wz = world_omega(q0, q1, q2, q3, angmom[b, 0], angmom[b, 1], angmom[b, 2], i1, i2, i3)
+        w_half[b, 0], w_half[b, 1], w_half[b, 2] = wx, wy, wz
+        wx, wy, wz = world_omega(q0, q1, q2, q3, angmom[b, 0] + h * torque[b, 0],
+                                 angmom[b, 1] + h * torque[b, 1], angmom[b, 2] + h * torque[b, 2],
+                                 i1, i2, i3)
+        w_pred[b, 0], w_pred[b, 1], w_pred[b, 2] = wx, wy, wz
+
+
+@kernel(parallel=True)
+def element_positions(pos, quat, elem_body, elem_offset, elem_pos, elem_pos_build, half_skin):
+    """World positions of the element spheres; returns how many moved more than
+    half the skin since the last neighbour-list build."""
+    n_far = 0
+    lim = half_skin * half_skin
+    for e in prange(elem_body.shape[0]):
+        b = elem_body[e]
+        x, y, z = quat_rotate(quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3],
+                              elem_offset[e, 0], elem_offset[e, 1], elem_offset[e, 2])
+        elem_pos[e, 0] = pos[b, 0] + x
+        elem_pos[e, 1] = pos[b, 1] + y
+        elem_pos[e, 2] = pos[b, 2] + z
+        dx = elem_pos[e, 0] - elem_pos_build[e, 0]
+        dy = elem_pos[e, 1] - elem_pos_build[e, 1]
+        dz = elem_pos[e, 2] - elem_pos_build[e, 2]
+        if dx * dx + dy * dy + dz * dz > lim:
+            n_far += 1
+    return n_far
+
+
+@kernel
+def _add_contact(b, pos, fx, fy, fz, cx, cy, cz, acc):
+    tx, ty, tz = cross(cx - pos[b, 0], cy - pos[b, 1], cz - pos[b, 2], fx, fy, fz)
+    acc[0] += fx
+    acc[1] += fy
+    acc[2] += fz
+    acc[3] += tx
+    acc[4] += ty
+    acc[5] += tz
+
+
+@kernel(parallel=True)
+def reduce_forces(body_elem_start, pos, mass, gravity, row_start, col_start, col_pair,
+                  pair_force, pair_torque, pair_cp, pair_roll, slot_n, slot_force, slot_torque,
+                  slot_cp, slot_roll, force, torque, roll, acc):
+    """Sum contact forces and torques (about the centre of mass) onto each body,
+    in a fixed order: element by element, its pair rows, its pair columns, its wall slots."""
+    for b in prange(pos.shape[0]):
+        a = acc[b]
+        for c in range(6):
+            a[c] = 0.0
+        r = 0.0
+        for e in range(body_elem_start[b], body_elem_start[b + 1]):
+            for p in range(row_start[e], row_start[e + 1]):
+                _add_contact(b, pos, pair_force[p, 0], pair_force[p, 1], pair_force[p, 2],
+                             pair_cp[p, 0], pair_cp[p, 1], pair_cp[p, 2], a)
+                a[3] += pair_torque[p, 0]
+                a[4] += pair_torque[p, 1]
+                a[5] += pair_torque[p, 2]
+                r += pair_roll[p, 0]
+            for k in range(col_start[e], col_start[e + 1]):
+                p = col_pair[k]
+                _add_contact(b, pos, -pair_force[p, 0], -pair_force[p, 1], -pair_force[p, 2],
+                             pair_cp[p, 0], pair_cp[p, 1], pair_cp[p, 2], a)
+                a[3] -= pair_torque[p, 0]
+                a[4] -= pair_torque[p, 1]
+                a[5] -= pair_torque[p, 2]
+                r += pair_roll[p, 1]
+            for s in range(slot_n[e]):
+                _add_contact(b, pos, slot_force[e, s, 0], slot_force[e, s, 1], slot_force[e, s, 2],
+                             slot_cp[e, s, 0], slot_cp[e, s, 1], slot_cp[e, s, 2], a)
+                a[3] += slot_torque[e, s, 0]
+                a[4] += slot_torque[e, s, 1]
+                a[5] += slot_torque[e, s, 2]
+                r += slot_roll[e, s]
+        for c in range(3):
+            force[b, c] = a[c] + mass[b] * gravity[c]
+            torque[b, c] = a[3 + c]
+        roll[b] = r
+
+
+@kernel(parallel=True)
+def kick(dt, vel, angmom, quat, force, torque, roll, mass, inertia, omega, omega_dir):
+    """Second half kick; refreshes the angular velocity ω = R I⁻¹ Rᵀ L."""
+    h = 0.5 * dt
+    for b in prange(vel.shape[0]):
+        im = 1.0 / mass[b]
+        for c in range(3):
+            vel[b, c] += h * force[b, c] * im
+            angmom[b, c] += h * torque[b, c]
+        _rolling_kick(b, h, quat, angmom, inertia, omega_dir, roll)
+        wx, wy, wz = world_omega(quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3], angmom[b, 0],
+                                 angmom[b, 1], angmom[b, 2], inertia[b, 0], inertia[b, 1], inertia[b, 2])
+        omega[b, 0], omega[b, 1], omega[b, 2] = wx, wy, wz
