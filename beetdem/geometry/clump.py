@@ -110,8 +110,9 @@ def _greedy(body, params: ClumpParameters, h: float):
     On a grid of pitch h_g = max(h, rmin/4), every solid cell p is a candidate
     centre with radius r(p) = clip(D(p) − h_g/2, rmin, rmax).  Each step takes the
     candidate whose ball holds the most uncovered solid cells minus the cells
-    outside the solid (ball sums by FFT convolution, radii binned to at most 8
-    levels, each candidate scored with the level just below its radius).
+    outside the solid (ball sums by FFT convolution, rounded to the exact integer
+    counts; radii binned to at most 8 levels, each candidate scored with the level
+    just below its radius); ties go to the lexicographically largest position.
     """
     lo, hi = body.bounds
     hg = max(h, params.rmin / 4.0)
@@ -146,9 +147,13 @@ def _greedy(body, params: ClumpParameters, h: float):
         score = np.full(mask.shape, -np.inf)
         for k in used:
             cand = mask & (level_of == k)
-            gain = sp_fft.irfftn(value * kernels[k], fshape)[crop]
+            gain = np.rint(sp_fft.irfftn(value * kernels[k], fshape)[crop])  # exact integer counts
             score[cand] = gain[cand]
-        idx = np.unravel_index(int(np.argmax(score)), mask.shape)
+        # ties go to the lexicographically largest (x, y, z): a rule on positions, not on
+        # array indices, so it does not depend on how the grid happens to be laid out
+        tied = np.flatnonzero(score.ravel() == score.max())
+        pos = pts.reshape(-1, 3)[tied]
+        idx = np.unravel_index(int(tied[np.lexsort((pos[:, 2], pos[:, 1], pos[:, 0]))[-1]]), mask.shape)
         c, r = pts[idx], float(radius[idx])
         centres.append(c)
         radii.append(r)

@@ -57,8 +57,10 @@ def grid_around(lower, upper, pitch: float, pad: int = 1, shift=(0.0, 0.0, 0.0))
     lower = np.asarray(lower, dtype=float)
     upper = np.asarray(upper, dtype=float)
     shift = np.asarray(shift, dtype=float)
-    lo = np.floor(lower / pitch - 0.5 - shift) - pad      # first centre (lo + 1/2 + shift)·pitch
-    hi = np.ceil(upper / pitch - 0.5 - shift) + pad
+    # first centre (lo + 1/2 + shift)·pitch; the 1e-6 keeps rounding noise in the
+    # bounds (e.g. of a rotated copy of a mesh) from adding or dropping a layer
+    lo = np.floor(lower / pitch - 0.5 - shift + 1e-6) - pad
+    hi = np.ceil(upper / pitch - 0.5 - shift - 1e-6) + pad
     shape = tuple(int(n) for n in (hi - lo + 1))
     if int(np.prod(shape)) > 60_000_000:
         raise ValueError(f"grid of pitch {pitch:g} m would have {int(np.prod(shape))} cells; use a coarser pitch")
