@@ -3,21 +3,23 @@
 Two stages, both in the canonical body frame of the mesh (:mod:`.mesh`):
 
 1. *Greedy inscribed spheres.*  The mesh is voxelised (exact ray parity,
-   :mod:`.voxels`) and the Euclidean distance transform of the solid,
-   D(p) − h/2 (scipy.ndimage; h the voxel pitch, the half-cell corrects for the
-   surface lying between an inside and an outside cell centre), estimates the
-   radius of the largest sphere centred at p that stays inside.  Repeatedly, the
-   centre is put at the deepest point of the part of the solid not yet covered
-   (maximum of the distance transform of the uncovered cells) and the radius is
-   D(p) − h/2 clipped to [rmin, rmax].
-2. *Optimisation.*  Centres and radii are moved to minimise the volume of the
-   symmetric difference between the union of spheres and the solid,
+   :mod:`.voxels`); the Euclidean distance transform of the solid (scipy.ndimage),
+   D(p) − h/2 (h the voxel pitch; the half cell because the surface lies between
+   an inside and an outside cell centre), is the radius of the largest sphere
+   centred at p that stays inside.  Each step adds the sphere, centred on a solid
+   cell with radius clip(D − h/2, rmin, rmax), that covers the most solid not yet
+   covered (see :func:`_greedy`).
+2. *Optimisation.*  Centres and radii are moved to minimise the volume mismatch
+   between the union of spheres and the solid: the symmetric difference
 
-       J = Σ_p h³ (u(p) − m(p))²,   u(p) = 1 − Π_i (1 − σ((r_i − |p − c_i|)/ε)),
+       J = Σ_p h³ (u(p) − m(p))²,   u(p) = σ(max_i (r_i − |p − c_i|)/w),
 
    over the cells p of a padded grid, m(p) ∈ {0, 1} the solid's indicator and σ
-   the logistic function (a smooth union of width ε = h/2).  L-BFGS-B
-   (scipy.optimize) with the analytic gradient keeps every radius in
+   a C¹ smoothstep from 0 to 1 over [−1, 1] (u is a smoothed indicator of the
+   union, 1/2 on its sharp surface, over a shell of half-width w = h), plus
+   λ·((V_u − V)/V)² with V_u = h³ Σ_p u(p), which keeps the union's volume at the
+   solid's (λ = ``volume_weight``, default 1).  L-BFGS-B (scipy.optimize)
+   minimises J/V + λ(…)² with the analytic gradient, keeping every radius in
    [rmin, rmax].
 
 The ``seed`` only adds a tiny (10⁻³ h) deterministic perturbation to the greedy
@@ -45,7 +47,8 @@ class ClumpParameters:
 
     n_spheres N ≥ 1; rmin ≤ rmax [m]; pitch voxel size [m] (default: the
     solid's longest extent / 48); max_iter L-BFGS-B iterations (0: greedy only);
-    seed for the tie-breaking perturbation.
+    volume_weight λ of the net-volume term (module docstring); seed for the
+    tie-breaking perturbation.
     """
 
     n_spheres: int
@@ -165,10 +168,12 @@ def _greedy(body, params: ClumpParameters, h: float):
 def _soft_union_mismatch(pts, target, centres, radii, width):
     """Σ_p (u(p) − m(p))², Σ_p u(p) and their gradients w.r.t. centres and radii.
 
-    u(p) = 1 − Π_i (1 − σ(t_i)), t_i = (r_i − |p − c_i|)/w, with the C¹
-    smoothstep σ(t) = 1/2 + 3t/4 − t³/4 on [−1, 1] (0 below, 1 above): a point
-    more than w inside a sphere has u = 1 and no gradient, so most pairs cost one
-    squared distance.  Returns (Σ(u − m)², ∂/∂c (n, 3), ∂/∂r (n,), Σu, ∂Σu/∂c, ∂Σu/∂r).
+    u(p) = σ(t(p)), t = max_i (r_i − |p − c_i|)/w: the smoothed indicator of the
+    union, whose exact signed depth is max_i (r_i − |p − c_i|) outside it; σ the
+    C¹ smoothstep 1/2 + 3t/4 − t³/4 on [−1, 1] (0 below, 1 above), so u = 1/2 on
+    the sharp surface of the union and only points within w of it have a
+    gradient, carried by the sphere attaining the maximum.
+    Returns (Σ(u − m)², ∂/∂c (n, 3), ∂/∂r (n,), Σu, ∂Σu/∂c, ∂Σu/∂r).
     """
     n = radii.shape[0]
     total = 0.0
@@ -177,53 +182,43 @@ def _soft_union_mismatch(pts, target, centres, radii, width):
     grad_r = np.zeros(n)
     occ_c = np.zeros((n, 3))
     occ_r = np.zeros(n)
-    sig = np.empty(n)
-    dist = np.empty(n)
     for p in range(pts.shape[0]):
-        prod = 1.0
-        full = False
+        best = -np.inf
+        arg = -1
         for i in range(n):
             dx = pts[p, 0] - centres[i, 0]
             dy = pts[p, 1] - centres[i, 1]
             dz = pts[p, 2] - centres[i, 2]
             d2 = dx * dx + dy * dy + dz * dz
             outer = radii[i] + width
-            sig[i] = 0.0
             if d2 >= outer * outer:
                 continue
-            inner = radii[i] - width
-            if inner > 0.0 and d2 <= inner * inner:
-                full = True
-                break
-            d = np.sqrt(d2)
-            dist[i] = d
-            t = (radii[i] - d) / width
-            if t >= 1.0:
-                full = True
-                break
-            sig[i] = 0.5 + 0.75 * t - 0.25 * t * t * t
-            prod *= 1.0 - sig[i]
-        if full:
+            depth = radii[i] - np.sqrt(d2)
+            if depth > best:
+                best = depth
+                arg = i
+        if arg < 0:
+            resid = -target[p]
+            total += resid * resid
+            continue
+        t = best / width
+        if t >= 1.0:
             resid = 1.0 - target[p]
             total += resid * resid
             occupied += 1.0
             continue
-        resid = 1.0 - prod - target[p]
+        u = 0.5 + 0.75 * t - 0.25 * t * t * t
+        resid = u - target[p]
         total += resid * resid
-        occupied += 1.0 - prod
-        for i in range(n):
-            if sig[i] == 0.0:
-                continue
-            t = (radii[i] - dist[i]) / width
-            # ∂u/∂r_i = Π_{j≠i}(1 − σ_j) · σ'(t_i) / w
-            du = prod / (1.0 - sig[i]) * 0.75 * (1.0 - t * t) / width
-            d = max(dist[i], 1e-12)
-            for k in range(3):
-                unit = (pts[p, k] - centres[i, k]) / d      # ∂u/∂c_i = du · unit
-                grad_c[i, k] += 2.0 * resid * du * unit
-                occ_c[i, k] += du * unit
-            grad_r[i] += 2.0 * resid * du
-            occ_r[i] += du
+        occupied += u
+        du = 0.75 * (1.0 - t * t) / width                 # ∂u/∂r_arg
+        d = max(radii[arg] - best, 1e-12)
+        for k in range(3):
+            unit = (pts[p, k] - centres[arg, k]) / d      # ∂u/∂c_arg = du · unit
+            grad_c[arg, k] += 2.0 * resid * du * unit
+            occ_c[arg, k] += du * unit
+        grad_r[arg] += 2.0 * resid * du
+        occ_r[arg] += du
     return total, grad_c, grad_r, occupied, occ_c, occ_r
 
 
