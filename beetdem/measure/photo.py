@@ -7,13 +7,15 @@ explicit and automatic:
 1. **Greyscale** in [0, 1] (ITU-R BT.601 luma), EXIF orientation applied;
    a 3x3 median filter removes pixel noise.
 2. **Polarity**: the top rows of the frame are assumed to show background
-   (the camera is level with the pile's mid-height, the apex below the top
-   edge).  The image is first divided by the top rows' brightness (smoothed
-   along x), thresholded, and the pile is the class whose mean lies farther
-   from the top rows'.
+   and the frame's centre the pile (the camera aimed at the pile, level with
+   its mid-height, the apex below the top edge: section 2.2.2).  The image is
+   first divided by the top rows' brightness (smoothed along x); the pile is
+   dark if the centre is darker than the top rows, and the first split is
+   at the geometric mean of the two levels.
 3. **Uneven lighting**: the background is estimated from background pixels
-   only, by normalised Gaussian smoothing on a coarse grid
-   (B = G*(I m) / G*(m), m the background mask, sigma = 15 % of the image),
+   above the pile's base only (a floor of another brightness would bias it),
+   by normalised Gaussian smoothing on a coarse grid
+   (B = G*(I m) / G*(m), m the background mask, sigma = 15 % of the image's height and width),
    and the image is divided by it (flat-field correction for a lighting that
    multiplies the scene's reflectance).  Threshold, re-estimate and repeat.
 4. **Threshold**: Otsu's (1979) between-class-variance maximum, on the
@@ -39,7 +41,7 @@ from scipy import ndimage
 _TOP_BAND = 0.05  # fraction of the height taken as the top rows (background)
 _SIDE_BAND = 0.02  # fraction of the width taken as the frame's side columns
 _BACKGROUND_SIGMA = 0.15  # Gaussian sigma of the background estimate, fraction of the image size
-_COARSE = 256  # the background is estimated on a grid of at most this many pixels a side
+_COARSE = 128  # the background is estimated on a grid of at most this many pixels a side
 
 
 @dataclass(frozen=True)
@@ -129,8 +131,16 @@ def otsu_threshold(values, bins: int = 256) -> float:
 def estimate_background(grey: np.ndarray, background: np.ndarray) -> np.ndarray:
     """Smooth large-scale background brightness from the background pixels only.
 
-    Normalised convolution on a coarse grid, B = G*(I m) / G*(m), upsampled
-    bilinearly to the image size; ``m`` the background mask.
+    Locally linear normalised convolution on a coarse grid: at every pixel p
+    the plane B = a + b x + c y minimising
+    sum_q G(p - q) m_q (I_q - a - b x_q - c y_q)^2 (G a Gaussian, m the
+    background mask) is evaluated at p; the weighted moments are Gaussian
+    filters of m, m x, m y, ... .  A plane reproduces a linear lighting
+    gradient exactly, also next to and inside the pile where the background
+    pixels lie on one side only (a locally constant estimate would be biased
+    there).  Far from every background pixel the moments of a 4x wider
+    Gaussian, weighted 1/100, take over smoothly.  The result is upsampled
+    bilinearly to the image size.
     """
     if not background.any():
         raise ValueError("no background pixels to estimate the lighting from")
@@ -139,14 +149,50 @@ def estimate_background(grey: np.ndarray, background: np.ndarray) -> np.ndarray:
     m = background[step // 2::step, step // 2::step].astype(float)
     if m.sum() == 0:
         m = ndimage.maximum_filter(background, size=step)[step // 2::step, step // 2::step].astype(float)
-    sigma = _BACKGROUND_SIGMA * max(g.shape)
-    num = ndimage.gaussian_filter(g * m, sigma, mode="nearest")
-    den = ndimage.gaussian_filter(m, sigma, mode="nearest")
-    fallback = float(np.median(grey[background]))
-    small = np.where(den > 1e-3, num / np.maximum(den, 1e-12), fallback)
+    y, x = np.meshgrid(np.linspace(-1.0, 1.0, g.shape[0]), np.linspace(-1.0, 1.0, g.shape[1]),
+                       indexing="ij")
+    basis = (np.ones_like(x), x, y)
+    sigma = np.array([_BACKGROUND_SIGMA * g.shape[0], _BACKGROUND_SIGMA * g.shape[1]])
+
+    def moments(field):
+        return (ndimage.gaussian_filter(m * field, sigma, mode="nearest")
+                + 1e-2 * ndimage.gaussian_filter(m * field, 4.0 * sigma, mode="nearest"))
+
+    gram = np.empty(g.shape + (3, 3))
+    rhs = np.empty(g.shape + (3,))
+    for i in range(3):
+        rhs[..., i] = moments(basis[i] * g)
+        for j in range(i, 3):
+            gram[..., i, j] = gram[..., j, i] = moments(basis[i] * basis[j])
+    ridge = 1e-6 * gram[..., 0, 0][..., None, None] * np.eye(3)
+    coef = np.linalg.solve(gram + ridge, rhs[..., None])[..., 0]
+    small = coef[..., 0] + coef[..., 1] * x + coef[..., 2] * y
+    small = np.clip(small, 0.25 * float(g[m > 0].min(initial=1.0)) + 1e-3, None)
     zoom = (grey.shape[0] / small.shape[0], grey.shape[1] / small.shape[1])
     big = ndimage.zoom(small, zoom, order=1, mode="nearest", grid_mode=True)
     return big[: grey.shape[0], : grey.shape[1]]
+
+
+def _wall(pile: np.ndarray) -> np.ndarray:
+    """Background pixels above the pile's base: a floor in the background class is left out.
+
+    The base is the floor line where a floor segments with the pile at a side
+    of the frame (:func:`find_floor_line`), else the lowest row of the largest
+    pile-class component.
+    """
+    labels, n = ndimage.label(pile, structure=np.ones((3, 3), dtype=bool))
+    if n == 0:
+        return ~pile
+    try:
+        base = find_floor_line(pile)
+    except ValueError:  # sides disagree in an intermediate segmentation
+        base = None
+    if base is None:
+        areas = ndimage.sum_labels(pile, labels, np.arange(1, n + 1))
+        base = ndimage.find_objects(labels)[int(np.argmax(areas))][0].stop
+    wall = ~pile
+    wall[int(np.ceil(base)):] = False
+    return wall if wall.any() else ~pile
 
 
 def _pile_class(corrected: np.ndarray, threshold: float, polarity: str) -> np.ndarray:
@@ -161,20 +207,13 @@ def _top_band_lighting(grey: np.ndarray) -> np.ndarray:
     return np.broadcast_to(profile, grey.shape)
 
 
-def _decide_polarity(grey: np.ndarray, threshold: float) -> str:
-    """``"dark"`` if the top rows (background) lie nearer the light class's mean, else ``"light"``."""
-    band = grey[: max(1, int(round(_TOP_BAND * grey.shape[0])))]
-    top = float(np.median(band))
-    dark_mean = float(grey[grey < threshold].mean())
-    light_mean = float(grey[grey >= threshold].mean())
-    to_dark, to_light = abs(top - dark_mean), abs(top - light_mean)
-    if abs(to_dark - to_light) < 0.1 * (light_mean - dark_mean):
-        raise ValueError(
-            f"cannot tell the pile from the background: the top {band.shape[0]} rows, assumed to "
-            f"be background, have median grey {top:.2f}, midway between the dark ({dark_mean:.2f}) "
-            f"and light ({light_mean:.2f}) classes; pass polarity='dark' or 'light'"
-        )
-    return "dark" if to_light < to_dark else "light"
+def _centre_and_top_levels(corrected: np.ndarray) -> tuple[float, float]:
+    """Median brightness of the top rows (background) and of the frame's centre (pile)."""
+    rows, cols = corrected.shape
+    top = corrected[: max(1, int(round(_TOP_BAND * rows)))]
+    r0, r1 = int(0.45 * rows), max(int(0.45 * rows) + 1, int(0.55 * rows))
+    c0, c1 = int(0.45 * cols), max(int(0.45 * cols) + 1, int(0.55 * cols))
+    return float(np.median(top)), float(np.median(corrected[r0:r1, c0:c1]))
 
 
 def _clean(pile: np.ndarray) -> np.ndarray:
@@ -218,7 +257,7 @@ def segment_pile(source, polarity: str = "auto", iterations: int = 2) -> Segment
     Parameters
     ----------
     source : path to a PNG/JPEG, or an image array (see :func:`load_greyscale`).
-    polarity : ``"auto"`` (decided from the top rows), ``"dark"`` or ``"light"``.
+    polarity : ``"auto"`` (decided from the top rows and the centre), ``"dark"`` or ``"light"``.
     iterations : rounds of background estimation and re-thresholding.
     """
     if polarity not in ("auto", "dark", "light"):
@@ -229,12 +268,23 @@ def segment_pile(source, polarity: str = "auto", iterations: int = 2) -> Segment
     grey = ndimage.median_filter(grey, size=3, mode="nearest")
     otsu_threshold(grey)  # fails clearly on an image without contrast
     corrected = grey / np.maximum(_top_band_lighting(grey), 1.0 / 255.0)
-    threshold = otsu_threshold(corrected)
+    top, centre = _centre_and_top_levels(corrected)
     if polarity == "auto":
-        polarity = _decide_polarity(corrected, threshold)
+        if abs(np.log(max(centre, 1e-6) / max(top, 1e-6))) < np.log(1.2):
+            raise ValueError(
+                f"cannot tell the pile from the background: the frame's centre (assumed pile) and "
+                f"its top rows (assumed background) are equally bright ({centre:.2f} vs {top:.2f} "
+                f"after lighting correction); pass polarity='dark' or 'light'"
+            )
+        polarity = "dark" if centre < top else "light"
+    centre_is_pile = centre * 1.2 < top if polarity == "dark" else centre > 1.2 * top
+    if centre_is_pile:
+        threshold = float(np.sqrt(max(top, 1e-6) * max(centre, 1e-6)))
+    else:  # a polarity given by the caller, with the pile off-centre
+        threshold = otsu_threshold(corrected)
     pile = _pile_class(corrected, threshold, polarity)
     for _ in range(int(iterations)):
-        background = estimate_background(grey, ~pile)
+        background = estimate_background(grey, _wall(pile))
         corrected = grey / np.maximum(background, 1.0 / 255.0)
         threshold = otsu_threshold(corrected)
         pile = _pile_class(corrected, threshold, polarity)

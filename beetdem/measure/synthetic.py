@@ -17,9 +17,8 @@ def pile_heights(u: np.ndarray, toe_left: float, left_angle: float, right_angle:
     flank falls at ``right_angle`` after a flat top of ``top_width``; units of
     ``u``, ``toe_left``, ``height`` and ``top_width`` are the same (pixels or m).
     """
-    rise = toe_left + height / np.tan(left_angle)
-    fall = rise + top_width
-    h = np.minimum(np.tan(left_angle) * (u - toe_left), np.tan(right_angle) * (fall + height / np.tan(right_angle) - u))
+    toe_right = toe_left + height / np.tan(left_angle) + top_width + height / np.tan(right_angle)
+    h = np.minimum(np.tan(left_angle) * (u - toe_left), np.tan(right_angle) * (toe_right - u))
     return np.clip(np.minimum(h, height), 0.0, None)
 
 

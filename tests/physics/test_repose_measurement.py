@@ -103,13 +103,19 @@ def test_asymmetric_pile_gives_distinct_left_and_right_angles():
 # --- synthetic photographs ----------------------------------------------------------------------
 
 SCENES = {
-    # name: (pile, background, floor) reflectances; the floor band fills the rows below the pile
-    "dark-pile-grey-floor": (0.25, 0.8, 0.5),
-    "dark-pile-dark-floor": (0.25, 0.8, 0.3),
-    "light-pile-grey-floor": (0.8, 0.2, 0.5),
-    "light-pile-light-floor": (0.8, 0.2, 0.9),
+    # name: (pile, background, floor) reflectances; the floor band fills the rows below the pile.
+    # Chosen so that the brightest pixel under the x4 lighting stays below saturation.
+    "dark-pile-grey-floor": (0.2, 0.6, 0.4),
+    "dark-pile-dark-floor": (0.2, 0.6, 0.25),
+    "light-pile-grey-floor": (0.6, 0.15, 0.35),
+    "light-pile-light-floor": (0.6, 0.15, 0.6),
 }
-LIGHTING = {"even": (0.0, 0.0), "left-to-right x4": (1.2, 0.0), "right-to-left and top-down": (-1.2, 0.5)}
+LIGHTING = {  # (gx, gy) of pile_photo: x4 means the light varies from 0.4 to 1.6 across the frame
+    "even": (0.0, 0.0),
+    "left-to-right x4": (1.2, 0.0),
+    "top-to-bottom x4": (0.0, 1.2),
+    "right-to-left x4 and top-to-bottom": (-1.2, 0.5),
+}
 
 
 def photo(angle_deg, scene, lighting, right_deg=None, seed=0):
@@ -148,7 +154,8 @@ def test_uneven_lighting_defeats_a_global_threshold_but_not_the_correction():
 
 
 def test_asymmetric_photo_gives_distinct_left_and_right_angles():
-    result = angle_of_repose_from_image(photo(25.0, "dark-pile-grey-floor", "left-to-right x4", right_deg=40.0))
+    img = photo(25.0, "dark-pile-grey-floor", "left-to-right x4", right_deg=40.0)
+    result = angle_of_repose_from_image(img)
     assert result.left_deg == pytest.approx(25.0, abs=image_tolerance_deg(25.0, HEIGHT_PX, 2.0))
     assert result.right_deg == pytest.approx(40.0, abs=image_tolerance_deg(40.0, HEIGHT_PX, 2.0))
 
@@ -183,10 +190,27 @@ def test_roots_touching_the_toe_do_not_change_the_angle():
     shape = (340, 1800)
     mask = pile_mask(shape, np.radians(32.0), height=HEIGHT_PX)
     left, right = toes(shape, 32.0, HEIGHT_PX)
-    add_root(mask, left - 25.0, 0.12 * HEIGHT_PX, shape[0])
-    add_root(mask, right + 20.0, 0.14 * HEIGHT_PX, shape[0])
+    # roots 22 % and 24 % of the pile's height tall, lying in front of the toes in the view
+    add_root(mask, left + 10.0, 0.11 * HEIGHT_PX, shape[0])
+    add_root(mask, right - 5.0, 0.12 * HEIGHT_PX, shape[0])
+    from scipy import ndimage
+
+    assert ndimage.label(mask, structure=np.ones((3, 3)))[1] == 1  # the roots join the pile's component
     assert max(naive_window_angles(mask, shape[0])) < 28.0  # the naive window is fooled here too
     result = angle_of_repose_from_image(mask)
+    tol = image_tolerance_deg(32.0, HEIGHT_PX, band_px=1.0)
+    assert result.left_deg == pytest.approx(32.0, abs=tol)
+    assert result.right_deg == pytest.approx(32.0, abs=tol)
+
+
+def test_an_object_apart_from_the_pile_taller_than_it_is_ignored():
+    """Only the largest component standing on the floor is the pile (a post beside it is not)."""
+    shape = (340, 1800)
+    mask = pile_mask(shape, np.radians(32.0), height=HEIGHT_PX)
+    left, _ = toes(shape, 32.0, HEIGHT_PX)
+    mask[10:, int(left) - 120:int(left) - 100] = True  # a post 330 px tall, 100 px left of the toe
+    result = angle_of_repose_from_image(mask)
+    assert result.measurement.apex_height == pytest.approx(HEIGHT_PX, abs=1.0)
     tol = image_tolerance_deg(32.0, HEIGHT_PX, band_px=1.0)
     assert result.left_deg == pytest.approx(32.0, abs=tol)
     assert result.right_deg == pytest.approx(32.0, abs=tol)
@@ -285,8 +309,19 @@ def test_bad_spheres_give_a_clear_error():
 @pytest.fixture()
 def pile_png(tmp_path):
     path = tmp_path / "pile.png"
-    Image.fromarray(photo(31.41, "dark-pile-grey-floor", "right-to-left and top-down", right_deg=36.0)).save(path)
+    img = photo(31.41, "dark-pile-grey-floor", "right-to-left x4 and top-to-bottom", right_deg=36.0)
+    Image.fromarray(img).save(path)
     return path
+
+
+def test_jpeg_colour_photo_gives_its_angles(tmp_path):
+    grey = photo(31.41, "light-pile-grey-floor", "left-to-right x4", right_deg=36.0)
+    path = tmp_path / "pile.jpg"
+    tint = np.array([1.0, 0.9, 0.7])  # a warm colour cast; BT.601 luma of it is used
+    Image.fromarray(np.clip(grey[..., None] * tint, 0, 255).astype(np.uint8)).save(path, quality=85)
+    result = angle_of_repose_from_image(path)
+    assert result.left_deg == pytest.approx(31.41, abs=image_tolerance_deg(31.41, HEIGHT_PX, 2.0))
+    assert result.right_deg == pytest.approx(36.0, abs=image_tolerance_deg(36.0, HEIGHT_PX, 2.0))
 
 
 def test_cli_prints_both_flanks(pile_png, capsys):
