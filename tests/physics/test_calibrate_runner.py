@@ -1,0 +1,92 @@
+"""run_many: input order, determinism whatever the number of jobs, the resumable store."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from beetdem.calibrate.runner import ResultStore, run_key, run_many
+
+pytestmark = pytest.mark.physics
+
+
+@dataclass(frozen=True)
+class ToyParams:
+    seed: int
+    scale: float = 1.0
+    shape: tuple = (1.0, 2.0)
+
+
+@dataclass(frozen=True)
+class ToyResult:
+    seed: int
+    value: float
+    draws: tuple
+
+
+def toy_experiment(p: ToyParams) -> ToyResult:
+    rng = np.random.default_rng(p.seed)
+    draws = tuple(float(x) for x in rng.normal(size=3) * p.scale)
+    return ToyResult(p.seed, float(sum(draws)), draws)
+
+
+def failing_experiment(p: ToyParams) -> ToyResult:
+    if p.seed == 2:
+        raise ValueError("seed 2 is bad")
+    return toy_experiment(p)
+
+
+PARAMS = [ToyParams(seed=s, scale=0.5 + s) for s in (5, 3, 9, 1, 7)]
+
+
+def test_results_come_back_in_input_order_and_equal_whatever_the_jobs():
+    serial = run_many(toy_experiment, PARAMS, jobs=1, progress=False)
+    parallel = run_many(toy_experiment, PARAMS, jobs=2, progress=False)  # spawn pool
+    assert [r.seed for r in serial] == [p.seed for p in PARAMS]
+    assert serial == parallel
+
+
+def test_a_finished_run_is_never_recomputed(tmp_path):
+    store = ResultStore(tmp_path)
+    first = run_many(toy_experiment, PARAMS[:3], jobs=1, store=store, progress=False)
+    assert len(store) == 3
+    # tamper with one stored value: if it were recomputed the tamper would vanish
+    path = store.path(run_key(toy_experiment, PARAMS[0]))
+    record = json.loads(path.read_text())
+    record["result"]["value"] = 123.0
+    path.write_text(json.dumps(record))
+    again = run_many(toy_experiment, PARAMS, jobs=2, store=tmp_path, progress=False)
+    assert again[0].value == 123.0
+    assert again[1:3] == first[1:3]
+    assert isinstance(again[1].draws, tuple)
+    assert len(store) == len(PARAMS)
+
+
+def test_the_key_depends_on_the_function_and_every_field():
+    keys = {run_key(toy_experiment, ToyParams(1)), run_key(failing_experiment, ToyParams(1)),
+            run_key(toy_experiment, ToyParams(1, scale=1.0000001)),
+            run_key(toy_experiment, ToyParams(1, shape=(1.0, 3.0)))}
+    assert len(keys) == 4
+    assert run_key(toy_experiment, ToyParams(1)) == run_key(toy_experiment, ToyParams(1))
+
+
+def test_an_exception_in_a_worker_is_raised_and_finished_runs_are_kept(tmp_path):
+    params = [ToyParams(seed=s) for s in (0, 1, 2, 3)]
+    with pytest.raises(ValueError, match="seed 2 is bad"):
+        run_many(failing_experiment, params, jobs=1, store=tmp_path, progress=False)
+    assert len(ResultStore(tmp_path)) == 2
+
+
+def test_progress_line_goes_to_stderr(capsys):
+    run_many(toy_experiment, PARAMS[:2], jobs=1, progress=True, label="toy")
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert "toy: 2/2 done" in captured.err
+
+
+def test_bad_jobs_is_refused():
+    with pytest.raises(ValueError, match="jobs must be a positive integer"):
+        run_many(toy_experiment, PARAMS, jobs=0)
