@@ -12,12 +12,13 @@ explicit and automatic:
    first divided by the top rows' brightness (smoothed along x); the pile is
    dark if the centre is darker than the top rows, and the first split is
    at the geometric mean of the two levels.
-3. **Uneven lighting**: the background is estimated from background pixels
-   above the pile's base only (a floor of another brightness would bias it),
-   by normalised Gaussian smoothing on a coarse grid
-   (B = G*(I m) / G*(m), m the background mask, sigma = 15 % of the image's height and width),
-   and the image is divided by it (flat-field correction for a lighting that
-   multiplies the scene's reflectance).  Threshold, re-estimate and repeat.
+3. **Uneven lighting**: the background brightness B is estimated from the
+   background pixels above the pile's base only (a floor of another
+   brightness would bias it), by locally linear normalised Gaussian
+   smoothing on a coarse grid (sigma = 15 % of the image's height and width;
+   :func:`estimate_background`), and the image is divided by it (flat-field
+   correction for a lighting that multiplies the scene's reflectance).
+   Threshold, re-estimate and repeat (two rounds).
 4. **Threshold**: Otsu's (1979) between-class-variance maximum, on the
    corrected image.  Opening, closing and hole filling (3x3) clean the mask.
 5. **Floor**: if the largest pile-class component runs into the left or the
@@ -40,7 +41,7 @@ from scipy import ndimage
 
 _TOP_BAND = 0.05  # fraction of the height taken as the top rows (background)
 _SIDE_BAND = 0.02  # fraction of the width taken as the frame's side columns
-_BACKGROUND_SIGMA = 0.15  # Gaussian sigma of the background estimate, fraction of the image size
+_BACKGROUND_SIGMA = 0.15  # Gaussian sigma of the background estimate, fraction of height / width
 _COARSE = 128  # the background is estimated on a grid of at most this many pixels a side
 
 

@@ -274,6 +274,17 @@ def test_stray_roots_beside_a_sphere_pile_do_not_change_its_angle(sphere_cone):
     assert abs(np.mean(naive) - clean.mean_deg) > tol  # the same roots do fool the naive window
 
 
+def test_sphere_views_plot_shows_every_view(tmp_path):
+    pytest.importorskip("matplotlib")
+    from beetdem.measure.plot import plot_sphere_views
+
+    centres, radii = cone_of_spheres(np.radians(31.41), CONE_HEIGHT, 0.02, 0.056, candidates=10000)
+    result = angle_of_repose_from_spheres(centres, radii, azimuths=4)
+    out = plot_sphere_views(result, tmp_path / "views.png")
+    with Image.open(out) as img:
+        assert img.size[0] > 300 and img.size[1] > 200
+
+
 # --- bad input ----------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("image, message", [
