@@ -7,11 +7,14 @@ All figures are computed in the mesh's canonical body frame:
   shifts); the parts of the mesh left uncovered and of the union protruding from
   the mesh on ``n_shifts`` randomly shifted grids (exact mesh containment,
   :mod:`.voxels`), each with its standard error;
-* surface deviation — ``n_surface`` points sampled uniformly on the mesh surface
-  (seeded): distance to the union's surface (exact, min_i |p − c_i| − r_i, for
-  points outside the union; nearest point of a dense sampling of the union's
-  exposed surface for points inside); and points sampled on the union's exposed
-  surface: exact distance to the mesh (trimesh closest point);
+* surface deviation — the mesh surface is covered by at least ``n_surface``
+  points, the centroids of each face split into k² equal sub-triangles, weighted
+  by their areas (a midpoint rule for the area-weighted mean; deterministic and
+  independent of the mesh's pose): distance to the union's surface (exact,
+  min_i |p − c_i| − r_i, for points outside the union; nearest point of a dense
+  sampling of the union's exposed surface for points inside); and up to
+  ``n_surface`` points of the union's exposed surface: exact distance to the
+  mesh (trimesh closest point);
 * shape — extents of the union along the mesh's principal axes, its sphericity
   index and Wadell sphericity (exposed area from the fraction of
   Fibonacci-lattice points on each sphere not inside another);
@@ -58,6 +61,23 @@ def union_surface(centres, radii, n_points: int = 40_000):
         pts.append(p[~inside])
         area += area_i[i] * np.mean(~inside)
     return np.vstack(pts), float(area)
+
+
+def surface_points(mesh, n_points: int) -> tuple[np.ndarray, np.ndarray]:
+    """Sub-triangle centroids covering the mesh (≥ n_points) and their areas [m²]."""
+    k = max(1, int(np.ceil(np.sqrt(n_points / len(mesh.faces)))))
+    tri = np.asarray(mesh.triangles)                                 # (F, 3, 3)
+    bary = []
+    for i in range(k):                                               # k² sub-triangles
+        for j in range(k - i):
+            bary.append(((i + 1 / 3) / k, (j + 1 / 3) / k))          # "upright" sub-triangle
+            if i + j < k - 1:
+                bary.append(((i + 2 / 3) / k, (j + 2 / 3) / k))      # "inverted" sub-triangle
+    bary = np.array(bary)
+    w = np.stack([1 - bary.sum(axis=1), bary[:, 0], bary[:, 1]], axis=1)   # (k², 3)
+    pts = np.einsum("sv,fvk->fsk", w, tri).reshape(-1, 3)
+    area = np.repeat(np.asarray(mesh.area_faces) / k**2, len(bary))
+    return pts, area
 
 
 def distance_to_union(points, centres, radii, surface_points) -> np.ndarray:
@@ -173,7 +193,7 @@ def clump_quality(mesh, centres, radii, density: float, pitch: float | None = No
         uncovered.append(np.sum(inside & ~in_union) * h**3 / volume)
         protruding.append(np.sum(in_union & ~inside) * h**3 / volume)
     surf_pts, surf_area = union_surface(centres, radii)
-    mesh_pts = trimesh.sample.sample_surface(mesh, n_surface, seed=seed)[0]
+    mesh_pts, mesh_area = surface_points(mesh, n_surface)
     m2c = distance_to_union(mesh_pts, centres, radii, surf_pts)
     pick = surf_pts[rng.permutation(len(surf_pts))[:n_surface]]
     c2m = trimesh.proximity.closest_point(mesh, pick)[1]
@@ -188,7 +208,8 @@ def clump_quality(mesh, centres, radii, density: float, pitch: float | None = No
         union_volume_error=union.volume_error, volume_ratio=union.volume / volume,
         uncovered_fraction=float(np.mean(uncovered)), uncovered_fraction_error=se(uncovered),
         protruding_fraction=float(np.mean(protruding)), protruding_fraction_error=se(protruding),
-        mesh_to_clump_mean=float(m2c.mean()), mesh_to_clump_max=float(m2c.max()),
+        mesh_to_clump_mean=float(np.sum(m2c * mesh_area) / np.sum(mesh_area)),
+        mesh_to_clump_max=float(m2c.max()),
         clump_to_mesh_mean=float(c2m.mean()), clump_to_mesh_max=float(c2m.max()),
         mesh_dimensions=tuple(float(v) for v in mesh_dims),
         clump_dimensions=tuple(float(v) for v in clump_dims),
