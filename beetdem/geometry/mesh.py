@@ -4,11 +4,13 @@ Canonical body frame (the convention every clump and template in beetdem uses):
 
 1. origin at the centre of mass of the solid (uniform density);
 2. axes along the principal axes of inertia, ordered by *increasing* principal
-   moment — x is the axis of least inertia (the long axis of a root), z that of
-   greatest inertia;
+   moment — x is the axis of least inertia, z that of greatest inertia (for an
+   elongated root x is its long axis; the squat representative beet, L/W = 1.16
+   with a heavy crown, has its width along x, its length along y, its
+   thickness along z);
 3. the signs of x and y are chosen so that the third central moment of the
-   volume along each, ∫ u³ dV, is ≥ 0 (the volume is skewed towards +x: for a
-   beet the slender tail points to +x, the bulky crown to −x);
+   volume along each, ∫ u³ dV, is ≥ 0 (the volume is skewed towards the
+   positive axis: the representative beet's slender tail points to +y);
 4. z = x × y (right-handed).
 
 Rules 2–3 fix the frame up to the symmetries of the body itself (if the body is
