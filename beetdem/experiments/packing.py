@@ -1,0 +1,123 @@
+"""Seeded random placement of clumps inside a vertical cylinder, without overlap.
+
+Random sequential addition (Widom 1966; the usual DEM "generator" fill): each
+candidate body gets a uniformly random orientation (Shoemake 1992, uniform unit
+quaternions) and a uniformly random position in a horizontal slab of the
+cylinder; it is kept only if every element sphere lies inside the cylinder
+(radial clearance ``gap``), above the floor (clearance ``gap``) and at least
+``gap`` from every element already placed.  After ``patience`` consecutive
+rejections the slab moves up by a quarter of the body's bounding radius, so the
+column fills from the bottom and stays compact.  Plain numpy; no engine.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from beetdem.bodies import BodyTemplate
+
+
+@dataclass(frozen=True)
+class CylinderFill:
+    """Placed bodies: ``positions`` (n, 3) centres of mass [m], ``orientations`` (n, 4)
+    unit quaternions (w, x, y, z), ``elements`` (n·k, 4) element spheres x, y, z, r [m],
+    and the number of candidate placements tried."""
+
+    positions: np.ndarray
+    orientations: np.ndarray
+    elements: np.ndarray
+    attempts: int
+
+    @property
+    def top(self) -> float:
+        """Highest point of any element sphere [m]."""
+        return float((self.elements[:, 2] + self.elements[:, 3]).max())
+
+
+def random_quaternion(rng: np.random.Generator) -> np.ndarray:
+    """Uniformly distributed unit quaternion (w, x, y, z) (Shoemake 1992)."""
+    u1, u2, u3 = rng.random(3)
+    a, b = np.sqrt(1.0 - u1), np.sqrt(u1)
+    return np.array([b * np.cos(2 * np.pi * u3), a * np.sin(2 * np.pi * u2),
+                     a * np.cos(2 * np.pi * u2), b * np.sin(2 * np.pi * u3)])
+
+
+def rotation_matrix(q) -> np.ndarray:
+    """3×3 rotation matrix of the unit quaternion q = (w, x, y, z) (body → world)."""
+    w, x, y, z = q
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def fill_cylinder(template: BodyTemplate, n_bodies: int, radius: float, seed: int,
+                  floor_z: float = 0.0, centre=(0.0, 0.0), gap: float = 2e-3,
+                  patience: int = 300, max_attempts: int = 1_000_000) -> CylinderFill:
+    """Place ``n_bodies`` copies of ``template`` in the cylinder of inner ``radius`` [m]
+    whose vertical axis passes through ``centre`` (x, y) [m], above ``floor_z`` [m].
+
+    Deterministic for a given ``seed``.  Raises ValueError for bad sizes and
+    RuntimeError if ``max_attempts`` candidates are spent.
+    """
+    if int(n_bodies) != n_bodies or n_bodies <= 0:
+        raise ValueError(f"number of bodies must be a positive integer, got {n_bodies!r}")
+    if not gap > 0:
+        raise ValueError(f"gap must be > 0 m, got {gap}")
+    offsets, radii = template.offsets, template.radii
+    r_bound = template.bounding_radius
+    if not radius > r_bound + gap:
+        raise ValueError(f"cylinder radius {radius} m must exceed the body's bounding radius "
+                         f"{r_bound:.4f} m plus the gap {gap} m")
+    rng = np.random.default_rng(seed)
+    k = len(radii)
+    cx, cy = float(centre[0]), float(centre[1])
+    placed = np.empty((n_bodies * k, 4))
+    pos, quats = np.empty((n_bodies, 3)), np.empty((n_bodies, 4))
+    count = attempts = misses = 0
+    z_low = floor_z
+    reach = r_bound + 2.0 * float(radii.max()) + gap
+    while count < n_bodies:
+        attempts += 1
+        if attempts > max_attempts:
+            raise RuntimeError(f"placed only {count} of {n_bodies} bodies in {max_attempts} attempts")
+        q = random_quaternion(rng)
+        world = offsets @ rotation_matrix(q).T
+        rho = (radius - gap) * np.sqrt(rng.random())
+        phi = 2.0 * np.pi * rng.random()
+        c = np.array([cx + rho * np.cos(phi), cy + rho * np.sin(phi), z_low + 2.0 * r_bound * rng.random()])
+        p = world + c
+        ok = (np.all(np.hypot(p[:, 0] - cx, p[:, 1] - cy) + radii <= radius - gap)
+              and np.all(p[:, 2] - radii >= floor_z + gap))
+        if ok and count:
+            other = placed[:count * k]
+            near = np.abs(other[:, 2] - c[2]) < reach
+            if np.any(near):
+                o = other[near]
+                d = np.linalg.norm(p[:, None, :] - o[None, :, :3], axis=2)
+                ok = bool(np.all(d >= radii[:, None] + o[None, :, 3] + gap))
+        if not ok:
+            misses += 1
+            if misses >= patience:
+                z_low += 0.25 * r_bound
+                misses = 0
+            continue
+        placed[count * k:(count + 1) * k, :3] = p
+        placed[count * k:(count + 1) * k, 3] = radii
+        pos[count], quats[count] = c, q
+        count += 1
+        misses = 0
+    return CylinderFill(positions=pos, orientations=quats, elements=placed, attempts=attempts)
+
+
+def min_clearance(fill: CylinderFill, n_elements: int) -> float:
+    """Smallest surface gap [m] between element spheres of different bodies (negative:
+    overlap); ``n_elements`` per body.  O(n²) check for tests."""
+    e = fill.elements
+    body = np.repeat(np.arange(len(e) // n_elements), n_elements)
+    d = np.linalg.norm(e[:, None, :3] - e[None, :, :3], axis=2) - e[:, None, 3] - e[None, :, 3]
+    d[body[:, None] == body[None, :]] = np.inf
+    return float(d.min())

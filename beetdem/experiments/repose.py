@@ -1,0 +1,248 @@
+"""Cylinder-lifting angle of repose (the paper's section 3.4, beet–beet calibration).
+
+Scene: an open Q235-steel cylinder (inner radius ``cylinder_radius``, axis z)
+stands on an infinite steel floor (z = 0) and is filled with ``n_beets``
+randomly placed and oriented copies of the representative 14-sphere beet clump
+(seeded, no initial overlap; :mod:`beetdem.experiments.packing`).  Phases
+(:func:`repose_phases`, data with their stop rules):
+
+1. ``fill-settle`` — the beets fall into the cylinder and settle until the mean
+   kinetic energy per beet is below ``ke_per_beet`` [J] (at least
+   ``fill_min_duration``, at most ``fill_max_duration``);
+2. ``lift`` — the cylinder rises at ``lift_speed`` [m/s] until its lower edge is
+   ``lift_clearance`` above the highest point of any beet (checked every 50
+   steps; at most the time to clear the settled bed's top);
+3. ``pile-settle`` — the free pile settles until the mean kinetic energy per
+   beet is below ``ke_per_beet`` (at least ``pile_min_duration``, at most
+   ``pile_max_duration``).
+
+The angle is then measured on the element spheres as the paper measures it on
+photographs (section 3.4.1): silhouettes in ``azimuths`` directions, upper
+boundary, flank fits, mean ± std (:func:`beetdem.measure.angle_of_repose_from_spheres`;
+detached roots are not part of the main pile and are ignored there).
+
+Beet–steel parameters are fixed (the beet–steel calibration); beet–beet
+(e, μs, μr) are the inputs.  SI units throughout; ``*_deg`` only in results.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import asdict, dataclass, field, replace
+
+import numpy as np
+
+from beetdem.engine.scene import Scene
+from beetdem.engine.simulation import Simulation
+from beetdem.engine.walls import MeshWall, PlaneWall
+from beetdem.experiments.packing import fill_cylinder
+from beetdem.experiments.phases import Phase, PhaseRecord, run_phase
+from beetdem.geometry import representative_beet_template
+from beetdem.materials import BEET_BEET, BEET_STEEL, Interaction
+from beetdem.measure import angle_of_repose_from_spheres
+
+FIDELITIES = ("quick", "full")
+
+
+@dataclass(frozen=True)
+class ReposeParams:
+    """Inputs of one cylinder-lifting run (SI units).
+
+    Defaults are the full fidelity (issue 6: at most 2 min of one core);
+    :func:`repose_params` gives the quick one.  The paper does not state its
+    cylinder, number of beets or lift speed; these are beetdem's choices
+    (reference/paper/NOTES.md, "Beet–beet experiments").
+    """
+
+    beet_beet: Interaction = BEET_BEET
+    beet_steel: Interaction = BEET_STEEL
+    n_beets: int = 120
+    cylinder_radius: float = 0.30        # [m] inner radius
+    lift_speed: float = 0.20             # [m/s]
+    lift_clearance: float = 0.05         # [m] lower edge above the bed's top at the end of the lift
+    seed: int = 0
+    ke_per_beet: float = 1e-3            # [J] rest threshold (mean kinetic energy per beet)
+    fill_min_duration: float = 0.6       # [s]
+    fill_max_duration: float = 3.0       # [s]
+    pile_min_duration: float = 0.5       # [s]
+    pile_max_duration: float = 6.0       # [s]
+    cylinder_segments: int = 12          # sides of the prism approximating the cylinder
+    azimuths: int = 8
+    dt_fraction: float = 0.2             # of the Rayleigh time of the smallest element sphere
+    fidelity: str = "full"
+
+    def __post_init__(self) -> None:
+        if int(self.n_beets) != self.n_beets or self.n_beets < 10:
+            raise ValueError(f"n_beets must be an integer >= 10, got {self.n_beets!r}")
+        for name in ("cylinder_radius", "lift_speed", "lift_clearance", "ke_per_beet"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)!r}")
+        if self.fidelity not in FIDELITIES:
+            raise ValueError(f"fidelity must be one of {FIDELITIES}, got {self.fidelity!r}")
+
+    def as_dict(self) -> dict:
+        """Plain, JSON-serialisable description (the key of a stored run)."""
+        d = asdict(self)
+        d["beet_beet"] = asdict(self.beet_beet)
+        d["beet_steel"] = asdict(self.beet_steel)
+        return d
+
+
+QUICK = dict(n_beets=60, cylinder_radius=0.22)
+"""Quick fidelity: half the beets in a narrower cylinder (same lift speed, rest
+threshold and measurement) — about a third of the cost of a full run."""
+
+
+def repose_params(fidelity: str = "full", **overrides) -> ReposeParams:
+    """Parameters of the given fidelity, with ``overrides`` (field names of ReposeParams)."""
+    if fidelity not in FIDELITIES:
+        raise ValueError(f"fidelity must be one of {FIDELITIES}, got {fidelity!r}")
+    base = dict(QUICK) if fidelity == "quick" else {}
+    base.update(overrides)
+    return ReposeParams(fidelity=fidelity, **base)
+
+
+def with_beet_beet(params: ReposeParams, restitution: float, static_friction: float,
+                   rolling_friction: float, seed: int | None = None) -> ReposeParams:
+    """``params`` with beet–beet (e, μs, μr) replaced (and the seed, if given)."""
+    bb = replace(params.beet_beet, restitution=float(restitution),
+                 static_friction=float(static_friction), rolling_friction=float(rolling_friction))
+    return replace(params, beet_beet=bb, seed=params.seed if seed is None else int(seed))
+
+
+@dataclass(frozen=True)
+class ReposeResult:
+    """Angle of repose (mean ± std over flanks of all views) and what the run did."""
+
+    angle_deg: float
+    std_deg: float
+    flank_angles_deg: tuple
+    phases: tuple
+    n_beets: int
+    wall_seconds: float
+    dt: float
+    element_positions: np.ndarray = field(repr=False, compare=False)
+    element_radii: np.ndarray = field(repr=False, compare=False)
+
+    def summary(self) -> dict:
+        """JSON-serialisable summary (no arrays of positions)."""
+        return dict(angle_deg=self.angle_deg, std_deg=self.std_deg,
+                    flank_angles_deg=list(self.flank_angles_deg), n_beets=self.n_beets,
+                    wall_seconds=self.wall_seconds, dt=self.dt,
+                    phases=[p.as_dict() for p in self.phases])
+
+
+def cylinder_mesh(radius: float, height: float, segments: int) -> MeshWall:
+    """Open steel cylinder (side only, axis z, base z = 0) as a regular prism of
+    ``segments`` sides whose *inscribed* radius is ``radius`` [m].
+
+    Why a mesh and not :class:`~beetdem.engine.walls.CylinderWall`: the engine's
+    cylinder contact (``wall_kernels.cylinder_contact``) treats every element
+    whose centre lies within the axial extent as inside — an element *outside*
+    the cylinder at distance q from the axis gets an overlap q + r − R > 0 and is
+    pushed inwards.  During a lift the pile outside the cylinder rises above its
+    lower edge, so that wall would throw those roots back in.  A mesh is a
+    two-sided thin shell.  Cost: the mesh is tested triangle by triangle
+    (2·segments per element per step), about 5× the step cost of the plain scene.
+    """
+    if int(segments) != segments or segments < 6:
+        raise ValueError(f"cylinder segments must be an integer >= 6, got {segments!r}")
+    n = int(segments)
+    rc = radius / np.cos(np.pi / n)
+    a = 2.0 * np.pi * (np.arange(n) + 0.5) / n
+    ring = np.column_stack([rc * np.cos(a), rc * np.sin(a)])
+    verts = np.vstack([np.column_stack([ring, np.zeros(n)]), np.column_stack([ring, np.full(n, height)])])
+    i = np.arange(n)
+    j = (i + 1) % n
+    faces = np.vstack([np.column_stack([i, j, n + j]), np.column_stack([i, n + j, n + i])])
+    return MeshWall(vertices=verts, faces=faces, name="cylinder")
+
+
+def build_scene(params: ReposeParams, cylinder_height: float | None = None):
+    """The scene (floor, cylinder, beets) and the cylinder's wall index.
+
+    The cylinder is as tall as the initial fill plus one bounding radius unless
+    ``cylinder_height`` [m] is given.  Returns (scene, cylinder_wall_index, fill).
+    """
+    template = representative_beet_template()
+    fill = fill_cylinder(template, params.n_beets, params.cylinder_radius, params.seed)
+    height = cylinder_height or fill.top + template.bounding_radius
+    scene = Scene(interactions={("beet", "beet"): params.beet_beet,
+                                ("beet", "steel"): params.beet_steel})
+    scene.add_wall(PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), name="floor"))
+    cyl = scene.add_wall(cylinder_mesh(params.cylinder_radius, height, params.cylinder_segments))
+    for p, q in zip(fill.positions, fill.orientations):
+        scene.add_body(template, p, q)
+    return scene, cyl, fill
+
+
+LIFT_RULE = "lower edge of the cylinder above the highest beet point plus lift_clearance"
+
+
+def repose_phases(params: ReposeParams, lift_duration: float) -> tuple[Phase, ...]:
+    """The declared phases of a cylinder-lifting run (module docstring); ``lift_duration``
+    [s] is the longest lift (the settled bed's top cleared)."""
+    return (Phase("fill-settle", params.fill_min_duration, params.fill_max_duration, params.ke_per_beet),
+            Phase("lift", 0.0, lift_duration, None, rule=LIFT_RULE),
+            Phase("pile-settle", params.pile_min_duration, params.pile_max_duration, params.ke_per_beet))
+
+
+def start_wall_motion_now(sim: Simulation, wall: int, velocity, duration: float) -> None:
+    """Make wall ``wall`` translate at ``velocity`` [m/s] from the current time for
+    ``duration`` [s].
+
+    The engine's :class:`~beetdem.engine.walls.Motion` is scheduled in absolute
+    time at scene build; a lift that starts when the fill has settled (a stop
+    rule, not a fixed time) is scheduled here by rewriting that wall's packed
+    motion row (velocity, start, stop) — the row the step reads at every step.
+    """
+    row = sim.walls.motion[wall]
+    if np.any(row[0:6] != 0.0) and row[9] < sim.time:
+        raise ValueError(f"wall {wall} already moved; cannot reschedule its motion")
+    row[0:3] = np.asarray(velocity, dtype=np.float64)
+    row[9] = sim.time
+    row[10] = sim.time + float(duration)
+
+
+def stop_wall_motion_now(sim: Simulation, wall: int) -> None:
+    """End the scheduled motion of wall ``wall`` at the current time (it stays where it is)."""
+    row = sim.walls.motion[wall]
+    row[10] = min(row[10], sim.time)
+
+
+def beet_top(sim: Simulation) -> float:
+    """Highest point of any element sphere [m]."""
+    return float(np.max(sim.elem_pos[:, 2] + sim.elem_radius))
+
+
+def run_repose(params: ReposeParams, progress: bool = False) -> ReposeResult:
+    """Run one cylinder-lifting test and measure its angle of repose."""
+    start = _time.perf_counter()
+    scene, cyl, fill = build_scene(params)
+    sim = Simulation(scene, dt_fraction=params.dt_fraction, threads=1)
+    fill_phase, _, pile_phase = repose_phases(params, 0.0)
+    records: list[PhaseRecord] = [run_phase(sim, fill_phase)]
+    lift_distance = beet_top(sim) + params.lift_clearance
+    lift_duration = lift_distance / params.lift_speed
+    lift = repose_phases(params, lift_duration)[1]
+    t_lift = sim.time
+    start_wall_motion_now(sim, cyl, (0.0, 0.0, params.lift_speed), lift_duration)
+
+    def cleared(s: Simulation) -> bool:
+        return params.lift_speed * (s.time - t_lift) > beet_top(s) + params.lift_clearance
+
+    rec = run_phase(sim, lift, stop=cleared)
+    records.append(replace(rec, reason="rule" if rec.reason == "rule" else "max"))
+    stop_wall_motion_now(sim, cyl)
+    records.append(run_phase(sim, pile_phase))
+    if progress:
+        for r in records:
+            print(f"  {r.name}: {r.reason}, {r.sim_time:.2f} s simulated, {r.wall_seconds:.1f} s wall, "
+                  f"KE/beet {r.ke_per_body_end:.2e} J")
+    centres, radii = sim.elem_pos.copy(), sim.elem_radius.copy()
+    angle = angle_of_repose_from_spheres(centres, radii, floor_z=0.0, azimuths=params.azimuths)
+    return ReposeResult(angle_deg=angle.mean_deg, std_deg=angle.std_deg,
+                        flank_angles_deg=tuple(float(a) for a in angle.flank_angles_deg),
+                        phases=tuple(records), n_beets=params.n_beets,
+                        wall_seconds=_time.perf_counter() - start, dt=sim.dt,
+                        element_positions=centres, element_radii=radii)

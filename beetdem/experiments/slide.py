@@ -1,0 +1,214 @@
+"""Tilting-plate sliding test of the two bonded beets (paper Section 2.2.1, Table 3, Eq. 2).
+
+The 28-element bonded pair (:func:`beetdem.geometry.bonded_pair_template`) is
+settled on a 300 mm × 300 mm Q235 steel plate, which then turns about one edge
+at a slow constant rate; the response is the plate angle at the onset of
+sliding (bench: μs = tan α, Eq. 2).
+
+Open choices, stated (also in ``reference/paper/NOTES.md``):
+
+* **Plate and pivot**: the plate is the square |x|, |y| ≤ 150 mm in z = 0
+  (``walls.rectangle``, one two-triangle mesh); it turns about its edge
+  x = −150 mm (the end that stays on the bench) with angular velocity
+  (0, −ω, 0), so the x = +150 mm end rises and "downhill" is −x.
+* **Body pose**: the pair's long axis (its principal x, the bonding direction)
+  points down the slope, so rolling downhill would have to tip the elongated
+  body end over end (the reason the paper bonded two roots); about that axis
+  the pair is turned to its lowest resting pose on a horizontal plane
+  (:func:`~beetdem.experiments.common.resting_orientation`, 1° grid; the
+  principal frame itself is a *top-heavy* pose from which the pair rolls
+  sideways off the plate with μr = 0); centre of mass above the plate centre;
+  that pose perturbed by a seeded isotropic
+  Gaussian rotation vector of ``orientation_sigma_deg`` per component (default
+  3°), applied before placing the lowest point ``drop_gap`` above the plate.
+* **Phases**: ``settle`` — the plate rests horizontal for ``settle_duration``
+  (1 s) while the body drops the 0.5 mm gap and comes to rest (checked: the
+  kinetic energy must then be below ``settle_energy`` = 1e-4 J); ``tilt`` — the
+  plate turns at ``tilt_rate`` (1°/s) from horizontal until sliding starts
+  (stop rule).
+* **Onset of sliding**: the first check (every 10 steps, 0.0026° of tilt at the
+  default step and rate) at which the centre of mass has moved more than
+  ``slide_threshold`` = 0.5 mm *in the plane of the plate* (plate-frame x, y)
+  since the tilt began.  0.5 mm is about three times the elastic tangential
+  creep of the Mindlin springs before gross slip (0.17 mm at 37°, measured),
+  and small enough that the lag after slip starts — with μk = μs the body
+  accelerates as g(sin α − μs cos α) ∝ t, so d = g ω t³ / (6 cos α) and
+  Δα ≈ (6 d ω² cos α / g)^{1/3} — is about 0.2° at 1°/s (0.13° at 0.5°/s,
+  within 0.1° of each other: tests/paper/test_beet_steel_slide.py).  The angle
+  reported is the plate angle at that check, lag included.
+* **Contact parameters**: e = 0.517 and μr = 0 (the paper's text), μs swept.
+* **Time step**: 0.2 of the Rayleigh time (no impact is resolved here; the
+  converged-step test shows halving it changes the angle by < 0.5 %).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from beetdem.engine.scene import Scene
+from beetdem.engine.simulation import Simulation
+from beetdem.engine.walls import Motion, rectangle
+from beetdem.experiments.common import (Phase, lowest_point_offset, perturbed_orientation,
+                                        quat_from_axis_angle, resting_orientation, rotate, run_phases,
+                                        summarise)
+from beetdem.materials import BEET, BEET_BEET, STEEL, Interaction
+
+__all__ = ["SlideParams", "SlideResult", "build_scene", "phases", "run_slide", "replicate_params",
+           "run_slide_replicates"]
+
+PAPER_SLIDE_RESTITUTION = 0.517
+"""Section 2.2.1: 'the restitution coefficient was held at its calibrated value of 0.517'."""
+
+
+@dataclass(frozen=True)
+class SlideParams:
+    """Tilting-plate parameters (SI; angles in rad, rates in rad/s).  Defaults: Section 2.2.1.
+
+    static_friction        beet–steel μs (0.757, the paper's calibrated value)
+    restitution            beet–steel e (0.517, the paper's setting for this test)
+    rolling_friction       beet–steel μr (0, the paper's setting)
+    plate_side             plate edge length [m] (0.300)
+    tilt_rate              ω [rad/s] (1°/s)
+    slide_threshold        in-plane displacement marking the onset [m] (0.5 mm)
+    settle_duration        horizontal settling phase [s] (1.0)
+    settle_energy          kinetic energy the body must be below after settling [J] (1e-4)
+    max_angle              give up (RuntimeError) if no sliding by this plate angle [rad] (70°)
+    drop_gap               initial gap of the lowest point above the plate [m] (0.5 mm)
+    seed, orientation_sigma_deg   orientation perturbation (see module docstring)
+    dt_fraction, dt        time step (fraction of the Rayleigh time, or explicit [s])
+    """
+
+    static_friction: float = 0.757
+    restitution: float = PAPER_SLIDE_RESTITUTION
+    rolling_friction: float = 0.0
+    plate_side: float = 0.300
+    tilt_rate: float = math.radians(1.0)
+    slide_threshold: float = 0.5e-3
+    settle_duration: float = 1.0
+    settle_energy: float = 1.0e-4
+    max_angle: float = math.radians(70.0)
+    drop_gap: float = 0.5e-3
+    seed: int = 0
+    orientation_sigma_deg: float = 3.0
+    dt_fraction: float = 0.2
+    dt: float | None = None
+
+    def __post_init__(self):
+        Interaction(self.restitution, self.static_friction, self.rolling_friction)  # validates
+        for name in ("plate_side", "tilt_rate", "slide_threshold", "settle_duration", "max_angle"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be > 0, got {v}")
+
+
+@dataclass(frozen=True)
+class SlideResult:
+    sliding_angle: float       # plate angle at the onset of sliding [rad]
+    sliding_angle_deg: float   # the same in degrees
+    tan_angle: float           # tan α (Eq. 2 reads this as μs)
+    settle_energy: float       # kinetic energy at the end of settling [J]
+    tilt_rate: float           # [rad/s]
+    dt: float
+    seed: int
+    sim_time: float
+
+
+def pivot(p: SlideParams) -> np.ndarray:
+    return np.array([-0.5 * p.plate_side, 0.0, 0.0])
+
+
+def initial_orientation(p: SlideParams) -> np.ndarray:
+    from beetdem.geometry import bonded_pair_template
+    base = resting_orientation(bonded_pair_template(), axis=(1.0, 0.0, 0.0))
+    return perturbed_orientation(base, p.seed, math.radians(p.orientation_sigma_deg))
+
+
+def build_scene(p: SlideParams) -> Scene:
+    """Horizontal plate (turning about x = −side/2 from t = settle_duration) and the pair above it."""
+    from beetdem.geometry import bonded_pair_template
+
+    interactions = {("beet", "beet"): BEET_BEET,
+                    ("beet", "steel"): Interaction(p.restitution, p.static_friction,
+                                                   p.rolling_friction)}
+    scene = Scene(materials={"beet": BEET, "steel": STEEL}, interactions=interactions)
+    template = bonded_pair_template()
+    quat = initial_orientation(p)
+    z_com = p.drop_gap - lowest_point_offset(template, quat)
+    scene.add_body(template, (0.0, 0.0, z_com), quat)
+    motion = Motion(angular_velocity=(0.0, -p.tilt_rate, 0.0), pivot=tuple(pivot(p)),
+                    start=p.settle_duration)
+    scene.add_wall(rectangle((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0), p.plate_side,
+                             p.plate_side, motion=motion, name="tilting plate"))
+    return scene
+
+
+def plate_angle(p: SlideParams, t: float) -> float:
+    """Plate angle [rad] at time t (0 during settling)."""
+    return max(0.0, t - p.settle_duration) * p.tilt_rate
+
+
+def in_plate_frame(p: SlideParams, x, angle: float) -> np.ndarray:
+    """World point x expressed in the plate's frame (undo the tilt about the pivot)."""
+    back = quat_from_axis_angle((0.0, 1.0, 0.0), angle)  # inverse of the rotation about −y
+    return rotate(back, (np.asarray(x, float) - pivot(p))[None, :])[0]
+
+
+class SlideDetector:
+    """Stop rule of the tilt phase: in-plane displacement relative to the plate > threshold."""
+
+    def __init__(self, p: SlideParams):
+        self.p, self.origin, self.angle = p, None, math.nan
+
+    def __call__(self, sim) -> bool:
+        angle = plate_angle(self.p, sim.time)
+        local = in_plate_frame(self.p, sim.pos[0], angle)
+        if self.origin is None:
+            self.origin = local
+            return False
+        if angle > self.p.max_angle:
+            raise RuntimeError(f"no sliding up to a plate angle of {math.degrees(angle):.1f}° "
+                               f"(μs = {self.p.static_friction})")
+        if np.hypot(*(local - self.origin)[:2]) > self.p.slide_threshold:
+            self.angle = angle
+            return True
+        return False
+
+
+def phases(p: SlideParams, detector: SlideDetector) -> list[Phase]:
+    tilt_time = p.max_angle / p.tilt_rate + 1.0
+    return [Phase("settle", p.settle_duration),
+            Phase("tilt", tilt_time, stop=detector, check_every=10)]
+
+
+def run_slide(p: SlideParams = SlideParams()) -> SlideResult:
+    """Run one tilting-plate test; RuntimeError if the body did not settle or never slides."""
+    sim = Simulation(build_scene(p), dt=p.dt, dt_fraction=p.dt_fraction, threads=1)
+    detector = SlideDetector(p)
+    settle, tilt = phases(p, detector)
+    run_phases(sim, [settle])
+    ke = sim.kinetic_energy()
+    if not ke < p.settle_energy:
+        raise RuntimeError(f"the pair did not settle: kinetic energy {ke:.3g} J after "
+                           f"{p.settle_duration} s (limit {p.settle_energy} J)")
+    detector(sim)  # records the settled position as the origin
+    run_phases(sim, [tilt])
+    a = detector.angle
+    return SlideResult(sliding_angle=a, sliding_angle_deg=math.degrees(a), tan_angle=math.tan(a),
+                       settle_energy=ke, tilt_rate=p.tilt_rate, dt=sim.dt, seed=p.seed,
+                       sim_time=sim.time)
+
+
+def replicate_params(p: SlideParams, n: int) -> list[SlideParams]:
+    """n replicates: seeds p.seed, p.seed + 1, …; nothing else differs."""
+    if n < 1:
+        raise ValueError(f"number of replicates must be >= 1, got {n}")
+    return [replace(p, seed=p.seed + k) for k in range(n)]
+
+
+def run_slide_replicates(p: SlideParams, n: int):
+    """(results, Summary of sliding_angle_deg) over n seeded replicates, in this process."""
+    results = [run_slide(q) for q in replicate_params(p, n)]
+    return results, summarise(results, "sliding_angle_deg")
