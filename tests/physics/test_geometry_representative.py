@@ -11,7 +11,7 @@ import json
 import numpy as np
 import pytest
 
-from beetdem.geometry import load_mesh, shape_metrics
+from beetdem.geometry import check_mesh, load_mesh, shape_metrics, to_principal_frame
 from beetdem.geometry.templates import (CLUMP_FILE, MESH_FILE, PAIR_FILE, REFERENCE_DIR,
                                         bonded_pair_template, regenerate,
                                         representative_beet_template)
@@ -55,9 +55,13 @@ def test_mean_radius_is_the_papers_41_64_mm_within_1_5_mm(built, facts):
 
 
 def test_clump_fits_within_the_mesh_bounding_dimensions(built):
-    """Extents of the union along the principal axes ≤ the mesh's, up to one voxel pitch."""
+    """The union's bounding box lies inside the mesh's (same body frame), up to one voxel pitch."""
+    t = built["template"]
+    pitch = t.metadata["parameters"]["pitch_used"]
+    body, _ = to_principal_frame(check_mesh(load_mesh(built["mesh"])))
+    assert np.all(np.min(t.offsets - t.radii[:, None], axis=0) >= body.bounds[0] - pitch)
+    assert np.all(np.max(t.offsets + t.radii[:, None], axis=0) <= body.bounds[1] + pitch)
     q = built["quality"]
-    pitch = built["template"].metadata["parameters"]["pitch_used"]
     for clump_dim, mesh_dim in zip(q.clump_dimensions, q.mesh_dimensions):
         assert clump_dim <= mesh_dim + pitch
 
