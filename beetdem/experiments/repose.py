@@ -56,8 +56,8 @@ class ReposeParams:
 
     beet_beet: Interaction = BEET_BEET
     beet_steel: Interaction = BEET_STEEL
-    n_beets: int = 120
-    cylinder_radius: float = 0.30        # [m] inner radius
+    n_beets: int = 250
+    cylinder_radius: float = 0.35        # [m] inner radius
     lift_speed: float = 0.20             # [m/s]
     lift_clearance: float = 0.05         # [m] lower edge above the bed's top at the end of the lift
     seed: int = 0
@@ -88,9 +88,12 @@ class ReposeParams:
         return d
 
 
-QUICK = dict(n_beets=60, cylinder_radius=0.22)
-"""Quick fidelity: half the beets in a narrower cylinder (same lift speed, rest
-threshold and measurement) — about a third of the cost of a full run."""
+QUICK = dict(n_beets=120, cylinder_radius=0.30)
+"""Quick fidelity: about half the beets (120 instead of 250) in a narrower cylinder
+(0.30 m instead of 0.35 m inner radius); same lift speed, rest threshold, time step
+and measurement.  About 20 s of one core instead of about 55 s; the pile is lower
+(about 0.35 m instead of 0.5 m) and its angle noisier (flank std about 4.5°
+instead of 2.7° in one run each at the paper's parameters)."""
 
 
 def repose_params(fidelity: str = "full", **overrides) -> ReposeParams:

@@ -1,0 +1,316 @@
+"""The paper's beet–beet calibration (section 3.4) from beetdem's own simulations.
+
+1. Steepest ascent (Table 5): the paper's seven groups a–g of beet–beet
+   (e, μs, μr), each simulated by a cylinder-lifting run; relative error
+   (Eq. 5) against the measured 31.41°.  If the smallest error is at an end of
+   the path, the path is extended by the same step on that side (groups named
+   ``a-1``, ``a-2`` … below a and ``g+1``, ``g+2`` … above g) until it is interior.
+2. Levels (Table 6): the best group is coded 0, its neighbours −1 and +1
+   (:func:`beetdem.stats.levels_from_path`); axial points at ±1.682.
+3. Rotatable CCD (Table 7): 23 runs, 9 centre points; every run has its own
+   packing seed, so the centre replicates differ by packing only.
+4. Eq. 9 and Table 8: full quadratic model of the relative error Y on the coded
+   factors, Design-Expert ANOVA (type III) with lack of fit against pure error.
+5. Eq. 10: the constrained minimum of Y inside the ±1.682 box, and three
+   verification runs there (new seeds).
+6. The angle surface: the same quadratic fitted to the simulated angle θ
+   (smooth where |θ − 31.41| has a V), the set of coded points where it
+   predicts 31.41° (the paper's "multiple feasible parameter combinations"), and
+   the point of that set nearest the design centre — the one beetdem
+   recommends (lowest prediction variance of a rotatable design, least
+   extrapolation) — with three verification runs.
+7. Unloading validation (section 3.4.6): three unloading runs with the Eq. 10
+   parameters against 31.76°; nothing is tuned to it.
+
+Every simulation goes through :func:`beetdem.calibrate.runner.run_many` with a
+resumable store; the store directory is per code version (:func:`code_version`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy import optimize
+
+import beetdem
+from beetdem.calibrate.runner import run_many
+from beetdem.experiments.repose import ReposeParams, repose_params, run_repose, with_beet_beet
+from beetdem.experiments.unloading import UnloadingParams, run_unloading, unloading_params
+from beetdem.materials import BEET_STEEL, Interaction
+from beetdem.reference import load_paper_table, quantities
+from beetdem.stats import (anova, central_composite, constrained_minima, fit_quadratic_surface,
+                           levels_from_path, relative_error_pct, rotatable_alpha)
+
+FACTORS = ("restitution", "static_friction", "rolling_friction")
+CODED = ("A", "B", "C")
+N_CENTRE = 9
+MAX_EXTENSIONS = 4
+SEEDS = dict(path=100, ccd=1000, optimum=2000, recommended=2500, unloading=3000)
+"""First packing seed of each family of runs (run k uses first + k)."""
+
+
+def measured_angles() -> tuple[float, float]:
+    """(bench cylinder-lifting 31.41°, field unloading 31.76°) from reference/paper."""
+    q = quantities("measured_bench")
+    return float(q["repose_angle_bench_deg"]), float(q["repose_angle_unloading_field_deg"])
+
+
+def code_version() -> str:
+    """Short SHA-256 of the sources and geometry files a run depends on (the store's
+    folder name: a code change never reuses stale runs)."""
+    root = Path(beetdem.__file__).resolve().parent
+    files = sorted([*root.glob("engine/*.py"), root / "materials.py", root / "bodies.py"])
+    files += [root / "experiments" / f for f in ("repose.py", "unloading.py", "packing.py", "phases.py")]
+    files += [root / "measure" / f for f in ("repose.py", "silhouette.py", "profile.py")]
+    files += [root / "geometry" / f for f in ("templates.py", "template_io.py")]
+    files += sorted((root.parent / "reference" / "geometry").glob("beet_clump14.*"))
+    h = hashlib.sha256()
+    for f in files:
+        h.update(f.name.encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()[:12]
+
+
+@dataclass(frozen=True)
+class AngleRun:
+    """Stored outcome of one pile run (plain values): angle (mean ± std over the flanks
+    of all views), the flank angles, wall seconds and the phases as (name, reason,
+    simulated s, steps, wall s, final KE per beet J) tuples."""
+
+    angle_deg: float
+    std_deg: float
+    flank_angles_deg: tuple
+    wall_seconds: float
+    phases: tuple
+
+
+def _angle_run(result) -> AngleRun:
+    return AngleRun(result.angle_deg, result.std_deg, tuple(result.flank_angles_deg),
+                    result.wall_seconds,
+                    tuple((p.name, p.reason, p.sim_time, p.steps, p.wall_seconds, p.ke_per_body_end)
+                          for p in result.phases))
+
+
+def repose_run(params: ReposeParams) -> AngleRun:
+    """One cylinder-lifting run (module level, so a process pool can pickle it)."""
+    return _angle_run(run_repose(params))
+
+
+def unloading_run(params: UnloadingParams) -> AngleRun:
+    """One unloading run."""
+    return _angle_run(run_unloading(params))
+
+
+def paper_path() -> pd.DataFrame:
+    """Groups a–g of Table 5 (group, e, μs, μr) as transcribed."""
+    t = load_paper_table("table5_steepest_ascent", ("group",) + FACTORS)
+    return t[["group", *FACTORS]].reset_index(drop=True)
+
+
+def extend_path(path: pd.DataFrame, side: str) -> pd.DataFrame:
+    """Add one group at the ``"low"`` or ``"high"`` end, one path step further."""
+    x = path[list(FACTORS)].to_numpy(float)
+    if side == "high":
+        new = x[-1] + (x[-1] - x[-2])
+        last = path.group.iloc[-1]
+        label = "g+1" if last == "g" else f"g+{int(last[2:]) + 1}"
+        row = pd.DataFrame([[label, *np.round(new, 6)]], columns=path.columns)
+        return pd.concat([path, row], ignore_index=True)
+    new = x[0] - (x[1] - x[0])
+    if np.any(new <= 0):
+        raise ValueError(f"extending the path below group {path.group.iloc[0]} gives non-positive "
+                         f"parameters {new}")
+    label = "a-1" if path.group.iloc[0] == "a" else f"a-{int(path.group.iloc[0][2:]) + 1}"
+    row = pd.DataFrame([[label, *np.round(new, 6)]], columns=path.columns)
+    return pd.concat([row, path], ignore_index=True)
+
+
+def _param(base, values, seed):
+    return with_beet_beet(base, *values, seed=seed)
+
+
+def steepest_ascent(base: ReposeParams, run, measured: float):
+    """Simulate the path (extending it if needed); returns (table5 frame, FactorLevels).
+
+    ``run(list_of_params, label) -> list[AngleRun]``."""
+    path = paper_path()
+    results: dict[str, AngleRun] = {}
+    for _ in range(MAX_EXTENSIONS + 1):
+        todo = [g for g in path.group if g not in results]
+        plist = [_param(base, path.loc[path.group == g, list(FACTORS)].to_numpy(float)[0],
+                        SEEDS["path"] + _group_index(g)) for g in todo]
+        for g, r in zip(todo, run(plist, "table 5 (steepest ascent)")):
+            results[g] = r
+        angles = np.array([results[g].angle_deg for g in path.group])
+        err = relative_error_pct(angles, measured)
+        best = int(np.argmin(err))
+        if 0 < best < len(path) - 1:
+            break
+        path = extend_path(path, "low" if best == 0 else "high")
+    else:
+        raise RuntimeError(f"the steepest-ascent path still has its best group at an end after "
+                           f"{MAX_EXTENSIONS} extensions")
+    table = path.copy()
+    table["simulated_angle_deg"] = [results[g].angle_deg for g in path.group]
+    table["simulated_std_deg"] = [results[g].std_deg for g in path.group]
+    table["measured_angle_deg"] = measured
+    table["relative_error_pct"] = err
+    table["seed"] = [SEEDS["path"] + _group_index(g) for g in path.group]
+    table["extension"] = [g not in "abcdefg" for g in path.group]
+    levels = levels_from_path(table[list(FACTORS)].to_numpy(float), err, FACTORS, symmetry_tol=1e-6)
+    return table, levels
+
+
+def _group_index(g: str) -> int:
+    if len(g) == 1:
+        return "abcdefg".index(g)
+    return (6 + int(g[2:])) if g.startswith("g+") else -int(g[2:])
+
+
+def coding_table(levels) -> pd.DataFrame:
+    """Table 6: natural values of each factor at coded −α, −1, 0, 1, α."""
+    a = rotatable_alpha(3)
+    rows = [[z, *levels.natural(np.full(3, z))] for z in (-a, -1.0, 0.0, 1.0, a)]
+    return pd.DataFrame(rows, columns=["coded_level", *FACTORS])
+
+
+def ccd_table(base, levels, run, measured: float) -> pd.DataFrame:
+    """Table 7: the 23 coded runs, their natural values, seeds, angles and Y."""
+    coded = central_composite(3, N_CENTRE)
+    natural = levels.natural(coded)
+    plist = [_param(base, x, SEEDS["ccd"] + k + 1) for k, x in enumerate(natural)]
+    res = run(plist, "table 7 (CCD)")
+    t = pd.DataFrame(coded, columns=[f"{c}_coded" for c in CODED])
+    t.insert(0, "no", np.arange(1, len(coded) + 1))
+    for j, f in enumerate(FACTORS):
+        t[f] = natural[:, j]
+    t["seed"] = [p.seed for p in plist]
+    t["simulated_angle_deg"] = [r.angle_deg for r in res]
+    t["simulated_std_deg"] = [r.std_deg for r in res]
+    t["relative_error_Y_pct"] = relative_error_pct(t.simulated_angle_deg.to_numpy(), measured)
+    return t
+
+
+def anova_table(surface) -> pd.DataFrame:
+    """Table 8 (type III sums of squares, Design-Expert layout)."""
+    rows = anova(surface, ss_type=3)
+    return pd.DataFrame([dict(source=r.source, sum_of_squares=r.sum_of_squares, df=r.df,
+                              mean_square=r.mean_square, f_value=r.f_value, p_value=r.p_value)
+                         for r in rows])
+
+
+def iso_response(surface, target: float, grid: int = 25, tol: float = 0.1):
+    """Coded points of the ±α cube where ``surface`` predicts ``target`` within ``tol``
+    (a grid of ``grid``³ points), and the point of the iso-surface nearest the
+    centre (SLSQP on |z|² subject to prediction = target), or None if none exists."""
+    a = rotatable_alpha(3)
+    g = np.linspace(-a, a, grid)
+    pts = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
+    pred = surface.predict(pts)
+    inside = pts[np.abs(pred - target) < tol]
+    if not len(inside):
+        return inside, None
+    z0 = inside[np.argmin(np.linalg.norm(inside, axis=1))]
+    sol = optimize.minimize(lambda z: z @ z, z0, jac=lambda z: 2 * z, method="SLSQP",
+                            bounds=[(-a, a)] * 3,
+                            constraints=[dict(type="eq", fun=lambda z: surface.predict(z) - target)])
+    if not sol.success or abs(surface.predict(sol.x) - target) > 1e-6:
+        return inside, z0
+    return inside, sol.x
+
+
+@dataclass(frozen=True)
+class BeetBeetResult:
+    """Frames of the regenerated tables and the summaries."""
+
+    table5: pd.DataFrame
+    table6: pd.DataFrame
+    table7: pd.DataFrame
+    table8: pd.DataFrame
+    eq9: pd.DataFrame
+    optimum: pd.DataFrame
+    validation: pd.DataFrame
+    iso_set: pd.DataFrame
+    fidelity: str
+    beet_steel: Interaction
+
+
+def _verify(base, x, seed0, run, label):
+    plist = [_param(base, x, seed0 + k + 1) for k in range(3)]
+    return plist, run(plist, label)
+
+
+def calibrate_beet_beet(fidelity: str = "quick", jobs: int | None = None, store=None,
+                        progress: bool = True, beet_steel: Interaction = BEET_STEEL) -> BeetBeetResult:
+    """The whole section 3.4 pipeline (module docstring); ``store`` a folder for the
+    resumable run store (a per-code-version subfolder is used)."""
+    measured, measured_field = measured_angles()
+    if store is not None:
+        store = Path(store) / code_version()
+    base = repose_params(fidelity, beet_steel=beet_steel)
+
+    def run(plist, label, fn=repose_run):
+        return run_many(fn, plist, jobs=jobs, store=store, progress=progress, label=label)
+
+    table5, levels = steepest_ascent(base, run, measured)
+    table6 = coding_table(levels)
+    table7 = ccd_table(base, levels, run, measured)
+    coded = table7[[f"{c}_coded" for c in CODED]].to_numpy()
+    surf_y = fit_quadratic_surface(coded, table7.relative_error_Y_pct.to_numpy(), CODED)
+    surf_t = fit_quadratic_surface(coded, table7.simulated_angle_deg.to_numpy(), CODED)
+    table8 = anova_table(surf_y)
+    eq9 = pd.DataFrame([dict(model=m, term=t, value=v) for m, s in (("Y_pct", surf_y), ("angle_deg", surf_t))
+                        for t, v in s.coefficients.items()]
+                       + [dict(model=m, term="r_squared", value=s.r_squared)
+                          for m, s in (("Y_pct", surf_y), ("angle_deg", surf_t))])
+    a = rotatable_alpha(3)
+    bounds = np.column_stack([levels.natural(np.full(3, -a)), levels.natural(np.full(3, a))])
+    best = constrained_minima(surf_y, levels, bounds)[0]
+    x_opt = np.round(best.natural, 3)
+    p_opt, r_opt = _verify(base, x_opt, SEEDS["optimum"], run, "Eq. 10 verification")
+    iso_pts, z_rec = iso_response(surf_t, measured)
+    iso_set = pd.DataFrame(levels.natural(iso_pts) if len(iso_pts) else np.zeros((0, 3)), columns=list(FACTORS))
+    rows = [_opt_rows("eq10_optimum", x_opt, levels.coded(x_opt), surf_y, surf_t, p_opt, r_opt)]
+    summaries = [_summary("repose_optimum_cylinder_lift", x_opt, r_opt, measured)]
+    if z_rec is not None:
+        x_rec = np.round(levels.natural(z_rec), 3)
+        p_rec, r_rec = _verify(base, x_rec, SEEDS["recommended"], run, "iso-response verification")
+        rows.append(_opt_rows("iso_recommended", x_rec, levels.coded(x_rec), surf_y, surf_t, p_rec, r_rec))
+        summaries.append(_summary("repose_iso_recommended_cylinder_lift", x_rec, r_rec, measured))
+    ubase = unloading_params(fidelity, beet_steel=beet_steel)
+    u_params = [_unload_param(ubase, x_opt, SEEDS["unloading"] + k + 1) for k in range(3)]
+    r_unl = run(u_params, "unloading validation", fn=unloading_run)
+    summaries.append(_summary("repose_unloading", x_opt, r_unl, measured_field))
+    optimum = pd.concat(rows, ignore_index=True)
+    validation = pd.DataFrame(summaries)
+    for frame in (table5, table6, table7, table8, eq9, optimum, validation, iso_set):
+        frame["fidelity"] = fidelity
+    return BeetBeetResult(table5, table6, table7, table8, eq9, optimum, validation, iso_set, fidelity,
+                          beet_steel)
+
+
+def _unload_param(base: UnloadingParams, x, seed):
+    from dataclasses import replace
+    bb = replace(base.beet_beet, restitution=float(x[0]), static_friction=float(x[1]),
+                 rolling_friction=float(x[2]))
+    return replace(base, beet_beet=bb, seed=int(seed))
+
+
+def _opt_rows(name, x, z, surf_y, surf_t, plist, res) -> pd.DataFrame:
+    return pd.DataFrame([dict(set=name, run=k + 1, seed=p.seed, restitution=x[0], static_friction=x[1],
+                              rolling_friction=x[2], A_coded=z[0], B_coded=z[1], C_coded=z[2],
+                              predicted_Y_pct=surf_y.predict(z), predicted_angle_deg=surf_t.predict(z),
+                              simulated_angle_deg=r.angle_deg, simulated_std_deg=r.std_deg)
+                         for k, (p, r) in enumerate(zip(plist, res))])
+
+
+def _summary(name, x, res, measured) -> dict:
+    ang = np.array([r.angle_deg for r in res])
+    return dict(experiment=name, n_runs=len(ang), restitution=x[0], static_friction=x[1],
+                rolling_friction=x[2], measured_deg=measured, mean_deg=float(ang.mean()),
+                std_deg=float(ang.std(ddof=1)), runs_deg=";".join(f"{a:.2f}" for a in ang),
+                relative_error_pct=float(relative_error_pct(ang.mean(), measured)))

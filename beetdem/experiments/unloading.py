@@ -1,0 +1,142 @@
+"""Unloading pile: beets released from a cylindrical container at a fixed height
+(the paper's section 3.4.6 stand-in for the natural discharge from a transport vehicle).
+
+Scene: an open steel cylinder (inner radius ``container_radius``, a prism mesh
+as in :mod:`beetdem.experiments.repose`) whose bottom is a square steel plate at
+height ``release_height`` [m] above an infinite steel floor (z = 0); the beets
+(``n_beets`` copies of the representative clump, seeded random placement
+without overlap) fill the container.  Phases (:func:`unloading_phases`):
+
+1. ``fill-settle`` — the beets settle on the plate until the mean kinetic energy
+   per beet is below ``ke_per_beet`` [J];
+2. ``release`` — the plate slides sideways (+x) at ``door_speed`` until the
+   bottom is fully open, so the container empties progressively from one side,
+   as a load leaves an opened tailboard, and the beets fall ``release_height``
+   onto the growing pile;
+3. ``pile-settle`` — the pile settles until the mean kinetic energy per beet is
+   below ``ke_per_beet``.
+
+The pile's angle is measured as in the cylinder-lifting test.  This is an
+independent check of the calibrated beet–beet parameters: nothing is tuned to
+its measured value (31.76°).
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from beetdem.engine.scene import Scene
+from beetdem.engine.simulation import Simulation
+from beetdem.engine.walls import Motion, PlaneWall, rectangle
+from beetdem.experiments.packing import fill_cylinder
+from beetdem.experiments.phases import Phase, run_phase
+from beetdem.experiments.repose import ReposeResult, cylinder_mesh
+from beetdem.geometry import representative_beet_template
+from beetdem.materials import BEET_BEET, BEET_STEEL, Interaction
+from beetdem.measure import angle_of_repose_from_spheres
+
+FIDELITIES = ("quick", "full")
+DOOR_SIDE = 2.4
+"""Side of the square door plate, in container radii."""
+NOT_SCHEDULED = 1e9
+"""[s] start = stop of a motion scheduled later by the run (the door stays shut till then)."""
+
+
+@dataclass(frozen=True)
+class UnloadingParams:
+    """Inputs of one unloading run (SI units).  The paper gives neither the container
+    nor the height; these are beetdem's choices (NOTES.md, "Beet–beet experiments")."""
+
+    beet_beet: Interaction = BEET_BEET
+    beet_steel: Interaction = BEET_STEEL
+    n_beets: int = 250
+    container_radius: float = 0.35       # [m]
+    release_height: float = 0.80         # [m] container bottom above the floor
+    door_speed: float = 0.5              # [m/s] the bottom plate slides open at this speed
+    seed: int = 0
+    ke_per_beet: float = 1e-3            # [J]
+    fill_min_duration: float = 0.6
+    fill_max_duration: float = 3.0
+    pile_min_duration: float = 1.0
+    pile_max_duration: float = 6.0
+    cylinder_segments: int = 12
+    azimuths: int = 8
+    dt_fraction: float = 0.2
+    fidelity: str = "full"
+
+    def __post_init__(self) -> None:
+        if int(self.n_beets) != self.n_beets or self.n_beets < 10:
+            raise ValueError(f"n_beets must be an integer >= 10, got {self.n_beets!r}")
+        for name in ("container_radius", "release_height", "door_speed", "ke_per_beet"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)!r}")
+        if self.fidelity not in FIDELITIES:
+            raise ValueError(f"fidelity must be one of {FIDELITIES}, got {self.fidelity!r}")
+
+
+QUICK = dict(n_beets=120, container_radius=0.30)
+"""Quick fidelity: the quick cylinder-lifting test's beets and container."""
+
+
+def unloading_params(fidelity: str = "full", **overrides) -> UnloadingParams:
+    if fidelity not in FIDELITIES:
+        raise ValueError(f"fidelity must be one of {FIDELITIES}, got {fidelity!r}")
+    base = dict(QUICK) if fidelity == "quick" else {}
+    base.update(overrides)
+    return UnloadingParams(fidelity=fidelity, **base)
+
+
+def build_scene(params: UnloadingParams):
+    """Returns (scene, door_wall_index, fill)."""
+    template = representative_beet_template()
+    z0 = params.release_height
+    fill = fill_cylinder(template, params.n_beets, params.container_radius, params.seed, floor_z=z0)
+    height = fill.top - z0 + template.bounding_radius
+    scene = Scene(interactions={("beet", "beet"): params.beet_beet,
+                                ("beet", "steel"): params.beet_steel})
+    scene.add_wall(PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), name="floor"))
+    cyl = cylinder_mesh(params.container_radius, height, params.cylinder_segments)
+    scene.add_wall(replace(cyl, vertices=cyl.vertices + np.array([0.0, 0.0, z0]), name="container"))
+    side = DOOR_SIDE * params.container_radius
+    door = scene.add_wall(rectangle((0.0, 0.0, z0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0), side, side,
+                                    name="door", motion=Motion(velocity=(params.door_speed, 0.0, 0.0),
+                                                               start=NOT_SCHEDULED, stop=NOT_SCHEDULED)))
+    for p, q in zip(fill.positions, fill.orientations):
+        scene.add_body(template, p, q)
+    return scene, door, fill
+
+
+def unloading_phases(params: UnloadingParams) -> tuple[Phase, ...]:
+    """The declared phases (module docstring)."""
+    release = DOOR_SIDE * params.container_radius / params.door_speed
+    return (Phase("fill-settle", params.fill_min_duration, params.fill_max_duration, params.ke_per_beet),
+            Phase("release", release, release, None, rule="door slid by its own width (bottom fully open)"),
+            Phase("pile-settle", params.pile_min_duration, params.pile_max_duration, params.ke_per_beet))
+
+
+def run_unloading(params: UnloadingParams, progress: bool = False) -> ReposeResult:
+    """Run one unloading test and measure the pile's angle of repose."""
+    start = _time.perf_counter()
+    scene, door, _ = build_scene(params)
+    sim = Simulation(scene, dt_fraction=params.dt_fraction, threads=1)
+    fill_phase, release, pile = unloading_phases(params)
+    records = [run_phase(sim, fill_phase)]
+    row = sim.walls.motion[door]
+    row[9], row[10] = sim.time, sim.time + release.max_duration   # open the door now
+    records.append(run_phase(sim, release))
+    records.append(run_phase(sim, pile))
+    if progress:
+        for r in records:
+            print(f"  {r.name}: {r.reason}, {r.sim_time:.2f} s simulated, {r.wall_seconds:.1f} s wall, "
+                  f"KE/beet {r.ke_per_body_end:.2e} J")
+    centres, radii = sim.elem_pos.copy(), sim.elem_radius.copy()
+    angle = angle_of_repose_from_spheres(centres, radii, floor_z=0.0, azimuths=params.azimuths)
+    return ReposeResult(angle_deg=angle.mean_deg, std_deg=angle.std_deg,
+                        flank_angles_deg=tuple(float(a) for a in angle.flank_angles_deg),
+                        phases=tuple(records), n_beets=params.n_beets,
+                        wall_seconds=_time.perf_counter() - start, dt=sim.dt,
+                        element_positions=centres, element_radii=radii)
+
