@@ -21,10 +21,14 @@ For each N the script
 3. times LIGGGHTS in the settled state (``in.s1_time``: 3 × 2000 steps, one
    core) and reads particle-steps/s from each ``Loop time of ...`` line and the
    mean particle–particle contacts per particle from the ``cavg`` thermo column;
-4. times beetdem on 1 and 2 threads from ``settled_N.txt`` through
-   :func:`run_beetdem` (not wired yet: it raises NotImplementedError, which is
-   reported and does not stop the script);
-5. prints a table and writes ``bench/results/pile_<date>.json``.
+4. times beetdem on 1 and 2 threads from ``settled_N.txt`` (one Simulation per
+   thread count: built, a short untimed settle, then 3 × 2000 timed steps with
+   ``Simulation.advance``; see ``_beetdem_pile.py``) and checks that both
+   thread counts end bitwise identical;
+5. times LIGGGHTS again (``--no-bracket`` skips it), so the ratio is taken
+   against the median of the six LIGGGHTS runs around beetdem's;
+6. once, measures Numba's compile time in a fresh process with an empty cache;
+7. prints a table and writes ``bench/results/pile_<date>.json``.
 
 Usage::
 
@@ -45,6 +49,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
+import _beetdem_pile as bp  # noqa: E402
 import _liggghts as lg  # noqa: E402
 from _machine import (debian_package_version, git_commit, machine_info,  # noqa: E402
                       result_path, utc_now)
@@ -56,7 +61,7 @@ DEFAULT_THREADS = (1, 2)
 
 
 # --------------------------------------------------------------------------
-# beetdem side — THE function to wire once the Numba engine exists.
+# beetdem side (bench/_beetdem_pile.py builds the deck's scene)
 # --------------------------------------------------------------------------
 def run_beetdem(pack_file: str, n_steps: int, threads: int) -> dict:
     """Time beetdem on the settled pile; the counterpart of one LIGGGHTS ``run``.
@@ -65,14 +70,16 @@ def run_beetdem(pack_file: str, n_steps: int, threads: int) -> dict:
     ----------
     pack_file : str
         ``settled_N.txt`` — rows ``x y z r`` [m], the pile exactly as LIGGGHTS
-        left it after settling.  Start from rest: in the N = 2000 pile the
-        median exported speed is below 1 mm/s, though a few surface spheres
-        still roll (up to ~0.2 m/s); their velocities are in ``settled_N.dump``.
+        left it after settling.  Started from rest (the exported velocities are
+        not used: in the N = 2000 pile the median speed is below 1 mm/s) and
+        settled for ``_beetdem_pile.DEFAULT_SETTLE_STEPS`` untimed steps so the
+        tangential springs load again.
     n_steps : int
         Steps to time (2000, as each LIGGGHTS ``run``), at dt = 2.55487e-4 s, same
         material, interaction (e = 0.534, μs = 0.728, μr = 0.08, type A rolling),
         gravity 9.81 m/s² along −z and the five plane walls (z = 0, x = 0, 1.5 m,
-        y = 0, 1.5 m) of ``bench/liggghts/common_liggghts.in``.
+        y = 0, 1.5 m; beet material, as ``primitive type 1`` in
+        ``bench/liggghts/common_liggghts.in``).
     threads : int
         Numba threads for the run.
 
@@ -80,33 +87,52 @@ def run_beetdem(pack_file: str, n_steps: int, threads: int) -> dict:
     -------
     dict
         ``element_steps_per_s`` (elements × steps / wall time of the timed
-        steps only: Numba compilation and a warm-up excluded) and
-        ``contacts_per_element`` (mean element–element contacts per element,
-        counted for both partners like LIGGGHTS's ``contact/atom``; walls not
-        included); optional extra keys (e.g. ``compile_s``) are recorded too.
+        ``Simulation.advance(n_steps)`` only: set-up, the first step (Numba
+        compilation or cache load) and the settle excluded, reported as
+        ``setup_s``, ``first_step_s``, ``settle_wall_s``) and
+        ``contacts_per_element`` (element–element contacts with overlap per
+        element, counted for both partners like LIGGGHTS's ``contact/atom``;
+        wall contacts separately in ``wall_contacts_per_element``).
     """
-    raise NotImplementedError("beetdem engine not wired yet")
+    record, _ = bp.run_pile(bp.read_xyzr(pack_file), n_steps, threads, runs=1)
+    return record
 
 
-def time_beetdem(pack_file: str, threads_list: list[int]) -> dict:
-    """Call :func:`run_beetdem` TIMED_RUNS times per thread count; never raises."""
+def time_beetdem(pack_file: str, threads_list: list[int], budget_s: float | None = None) -> dict:
+    """Per thread count: one Simulation, settled, then TIMED_RUNS consecutive
+    ``advance(TIMED_STEPS_PER_RUN)`` calls (as LIGGGHTS's three ``run 2000``); never raises.
+
+    Every thread count runs the same steps from the same start, so the final
+    positions must be bitwise identical: see :func:`bitwise_identical`.  A thread
+    count whose 100-step probe projects the timed runs beyond ``budget_s`` is
+    reported as "over budget" with the probe's speed, not timed.
+    """
     out = {}
+    try:
+        xyzr = bp.read_xyzr(pack_file)
+    except (OSError, ValueError) as exc:
+        return {str(t): {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
+                for t in threads_list}
     for threads in threads_list:
-        runs = []
         try:
-            for _ in range(TIMED_RUNS):
-                runs.append(run_beetdem(pack_file, TIMED_STEPS_PER_RUN, threads))
-        except NotImplementedError as exc:
-            out[str(threads)] = {"status": "not run", "reason": f"NotImplementedError: {exc}"}
+            rec, _ = bp.run_pile(xyzr, TIMED_STEPS_PER_RUN, threads, runs=TIMED_RUNS,
+                                 budget_s=budget_s)
+        except bp.OverBudget as exc:
+            out[str(threads)] = {"status": "over budget", "reason": str(exc)}
             continue
         except Exception as exc:  # report it, keep the LIGGGHTS figures
             out[str(threads)] = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
             continue
-        rates = [float(r["element_steps_per_s"]) for r in runs]
-        out[str(threads)] = {"status": "ok", "runs": runs,
-                             "median_element_steps_per_s": statistics.median(rates),
-                             "contacts_per_element": float(runs[-1]["contacts_per_element"])}
+        out[str(threads)] = {"status": "ok", **rec}
     return out
+
+
+def bitwise_identical(results: dict) -> bool | None:
+    """True if every successful thread count ended with the same positions and
+    quaternions (sha256 of their bytes); None if fewer than two ran."""
+    digests = {r["positions_sha256"] for r in results.values() if r.get("status") == "ok"}
+    n_ok = sum(1 for r in results.values() if r.get("status") == "ok")
+    return None if n_ok < 2 else len(digests) == 1
 
 
 # --------------------------------------------------------------------------
@@ -179,27 +205,56 @@ def _mega(x: float | None) -> str:
     return "—" if x is None else f"{x / 1e6:.3f}"
 
 
+def liggghts_reference(case: dict) -> float | None:
+    """The LIGGGHTS figure beetdem is divided by: the median particle-steps/s of
+    all LIGGGHTS timed runs of this N in this script run (before and, with
+    ``--bracket``, after beetdem's)."""
+    rates = [r["particle_steps_per_s"] for key in ("liggghts", "liggghts_after")
+             for r in (case.get(key) or {}).get("runs", [])]
+    return statistics.median(rates) if rates else None
+
+
 def print_table(cases: list[dict]) -> None:
     """One line per N and code: M element-steps/s, contacts per element, ratio."""
     print()
-    print(f"{'N':>6}  {'code':<18} {'Msteps/s':>9} {'contacts':>8}  {'beetdem/LIGGGHTS':>16}  note")
+    print(f"{'N':>6}  {'code':<22} {'Msteps/s':>9} {'contacts':>8}  {'beetdem/LIGGGHTS':>16}  note")
     for case in cases:
-        n, lgr = case["n"], case.get("liggghts")
-        if lgr and "median_particle_steps_per_s" in lgr:
-            print(f"{n:>6}  {'LIGGGHTS np=' + str(lgr['procs']):<18} "
-                  f"{_mega(lgr['median_particle_steps_per_s']):>9} "
-                  f"{lgr['contacts_per_particle']:>8.3f}  {'':>16}  median of {TIMED_RUNS} runs")
-        elif lgr:
-            print(f"{n:>6}  {'LIGGGHTS':<18} {'—':>9} {'—':>8}  {'':>16}  {lgr.get('reason')}")
+        n = case["n"]
+        for key, when in (("liggghts", "before"), ("liggghts_after", "after")):
+            lgr = case.get(key)
+            if lgr and "median_particle_steps_per_s" in lgr:
+                runs = ", ".join(_mega(r["particle_steps_per_s"]) for r in lgr["runs"])
+                print(f"{n:>6}  {'LIGGGHTS np=%d %s' % (lgr['procs'], when):<22} "
+                      f"{_mega(lgr['median_particle_steps_per_s']):>9} "
+                      f"{lgr['contacts_per_particle']:>8.3f}  {'':>16}  runs {runs}")
+            elif lgr:
+                print(f"{n:>6}  {'LIGGGHTS':<22} {'—':>9} {'—':>8}  {'':>16}  {lgr.get('reason')}")
         for threads, res in case["beetdem"].items():
-            label = f"beetdem {threads} thr"
+            label = f"beetdem {threads} thread{'s' if threads != '1' else ''}"
             if res.get("status") == "ok":
                 ratio = case["ratios"].get(threads)
-                print(f"{n:>6}  {label:<18} {_mega(res['median_element_steps_per_s']):>9} "
+                runs = ", ".join(_mega(r["element_steps_per_s"]) for r in res["runs"])
+                print(f"{n:>6}  {label:<22} {_mega(res['median_element_steps_per_s']):>9} "
                       f"{res['contacts_per_element']:>8.3f}  "
-                      f"{('%.3f' % ratio) if ratio else '—':>16}  median of {TIMED_RUNS} runs")
+                      f"{('%.3f' % ratio) if ratio else '—':>16}  runs {runs}")
             else:
-                print(f"{n:>6}  {label:<18} {'—':>9} {'—':>8}  {'—':>16}  {res['status']}: {res['reason']}")
+                print(f"{n:>6}  {label:<22} {'—':>9} {'—':>8}  {'—':>16}  {res['status']}")
+                print(f"{'':>8}{res['reason']}")
+        same = case.get("bitwise_identical_across_threads")
+        if same is not None:
+            print(f"{n:>6}  positions after the timed steps bitwise identical on "
+                  f"{'/'.join(case['beetdem'])} threads: {'yes' if same else 'NO'}")
+        elif case.get("determinism_check"):
+            d = case["determinism_check"]
+            print(f"{n:>6}  (not all thread counts timed) positions after {d['steps']} steps from the "
+                  f"same start bitwise identical on {'/'.join(d['sha256'])} threads: "
+                  f"{'yes' if d['identical'] else 'NO'}")
+        ok = [r for r in case["beetdem"].values() if r.get("status") == "ok"]
+        if ok:
+            print(f"{n:>6}  beetdem set-up {ok[0]['setup_s']:.2f} s, first step "
+                  f"{ok[0]['first_step_s']:.2f} s (cache load), untimed settle "
+                  f"{ok[0]['settle_steps']} steps; load average "
+                  f"{case['loadavg_before'][0]:.2f} before, {case['loadavg_after'][0]:.2f} after")
     print()
 
 
@@ -220,6 +275,14 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                    help="reuse settled_N.restart in --workdir if seed and nsettle match")
     p.add_argument("--out", default=None, help="JSON path (default bench/results/pile_<date>.json)")
     p.add_argument("--no-json", action="store_true", help="print only")
+    p.add_argument("--budget", type=float, default=240.0,
+                   help="skip a beetdem thread count whose probe projects its timed runs beyond "
+                        "this many seconds (default 240; the host is shared)")
+    p.add_argument("--no-bracket", dest="bracket", action="store_false",
+                   help="time LIGGGHTS only before beetdem (default: before and after)")
+    p.add_argument("--no-compile-check", dest="compile_check", action="store_false",
+                   help="skip the Numba compile-time check (a fresh process with an empty cache, "
+                        "about 30 s of one core)")
     args = p.parse_args(argv)
     try:
         sizes = ([int(s) for s in args.sizes.split(",")] if args.sizes
@@ -242,7 +305,7 @@ def main(argv: list[str] | None = None) -> int:
     record = {"benchmark": "settled sphere pile (issue 3)", "started_utc": started.isoformat(),
               "machine": machine_info(), "beetdem_commit": git_commit(),
               "workdir": os.path.abspath(workdir), "timed_steps_per_run": TIMED_STEPS_PER_RUN,
-              "timed_runs": TIMED_RUNS, "dt_s": 2.55487e-4, "cases": []}
+              "timed_runs": TIMED_RUNS, "dt_s": bp.DT, "cases": []}
     if binary is None:
         print(lg.SKIP_MESSAGE)
         record["liggghts"] = {"status": "skipped", "reason": lg.SKIP_MESSAGE}
@@ -268,17 +331,42 @@ def main(argv: list[str] | None = None) -> int:
         case["settle"] = settle_liggghts(binary, workdir, n, args.seed, nsettle, args.reuse_settled)
         print(f"N={n}: settled in {case['settle']['settle_wall_s']:.1f} s "
               f"(KE {case['settle']['ke_end_of_settle_J']} J); settled state {case['settle']['settled_txt']}")
-        print(f"N={n}: timing LIGGGHTS {TIMED_RUNS} x {TIMED_STEPS_PER_RUN} steps ...", flush=True)
+        case["loadavg_before"] = list(os.getloadavg())
+        print(f"N={n}: timing LIGGGHTS {TIMED_RUNS} x {TIMED_STEPS_PER_RUN} steps "
+              f"(load average {case['loadavg_before'][0]:.2f}) ...", flush=True)
         case["liggghts"] = time_liggghts(binary, workdir, n, args.liggghts_np)
         print(f"N={n}: timing beetdem on {args.threads_list} threads ...", flush=True)
-        case["beetdem"] = time_beetdem(case["settle"]["settled_txt"], args.threads_list)
-        ref = case["liggghts"]["median_particle_steps_per_s"]
+        case["beetdem"] = time_beetdem(case["settle"]["settled_txt"], args.threads_list,
+                                       budget_s=args.budget)
+        case["bitwise_identical_across_threads"] = bitwise_identical(case["beetdem"])
+        if case["bitwise_identical_across_threads"] is None and len(args.threads_list) > 1:
+            print(f"N={n}: short determinism check ({bp.DETERMINISM_STEPS} steps per thread count) ...",
+                  flush=True)
+            case["determinism_check"] = bp.determinism_check(
+                bp.read_xyzr(case["settle"]["settled_txt"]), args.threads_list)
+        if args.bracket:
+            print(f"N={n}: timing LIGGGHTS again ...", flush=True)
+            case["liggghts_after"] = time_liggghts(binary, workdir, n, args.liggghts_np)
+        case["loadavg_after"] = list(os.getloadavg())
+        ref = liggghts_reference(case)
+        case["liggghts_reference_particle_steps_per_s"] = ref
         case["ratios"] = {t: r["median_element_steps_per_s"] / ref
                           for t, r in case["beetdem"].items() if r.get("status") == "ok"}
         record["cases"].append(case)
+    if binary is not None and args.compile_check and record["cases"]:
+        print("measuring Numba compile time (fresh process, empty cache) ...", flush=True)
+        try:
+            record["beetdem_compile"] = bp.measure_compile(record["cases"][0]["settle"]["settled_txt"])
+        except Exception as exc:  # reported, not fatal
+            record["beetdem_compile"] = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
     record["finished_utc"] = utc_now().isoformat()
     record["machine_loadavg_at_end"] = list(os.getloadavg())
     print_table(record["cases"])
+    comp = record.get("beetdem_compile", {}).get("empty_cache")
+    if comp:
+        print(f"beetdem Numba compile (empty cache, one process): {comp['construct_s'] + comp['first_advance_s']:.1f} s "
+              f"(set-up kernels {comp['construct_s']:.1f} s, step loop {comp['first_advance_s']:.1f} s); "
+              f"with the warm cache {record['beetdem_compile']['warm_cache']['construct_s'] + record['beetdem_compile']['warm_cache']['first_advance_s']:.2f} s")
     if not args.no_json:
         path = args.out or result_path("pile", started)
         with open(path, "w", encoding="utf-8") as fh:

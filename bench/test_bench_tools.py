@@ -1,7 +1,7 @@
 """Checks of the benchmark helpers (not of any timing).
 
 Not collected by the default ``pytest`` (testpaths = tests); run explicitly:
-``python3 -m pytest -p no:xdist bench/test_bench_tools.py``.  Needs neither
+``python3 -m pytest -n 0 bench/test_bench_tools.py``.  Needs neither
 LIGGGHTS nor Yade.
 """
 
@@ -18,6 +18,7 @@ from hypothesis import given, settings, strategies as st
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import _clump_fill as cf  # noqa: E402
+import _beetdem_pile as bp  # noqa: E402
 import _clump_template as ct  # noqa: E402
 import _liggghts as lg  # noqa: E402
 import pile_benchmark as pb  # noqa: E402
@@ -79,11 +80,68 @@ def test_geometric_contact_count_counts_pairs_for_both_partners_and_walls():
     assert c["wall_contacts_per_particle"] == pytest.approx(0.5)
 
 
-def test_beetdem_hook_is_not_wired_and_is_reported_not_raised():
-    with pytest.raises(NotImplementedError, match="not wired"):
-        pb.run_beetdem("settled_2000.txt", 2000, 1)
-    out = pb.time_beetdem("settled_2000.txt", [1, 2])
-    assert {k: v["status"] for k, v in out.items()} == {"1": "not run", "2": "not run"}
+def _tiny_pile(tmp_path, n=12):
+    """n spheres of 20–56 mm on a loose lattice, each resting on the floor of the box."""
+    rng = np.random.default_rng(7)
+    i = np.arange(n)
+    r = rng.uniform(0.020, 0.056, n)
+    xyzr = np.column_stack([0.2 + 0.12 * (i % 4), 0.2 + 0.12 * (i // 4), r, r])
+    path = tmp_path / "settled_tiny.txt"
+    np.savetxt(path, xyzr, fmt="%.9f")
+    return str(path), xyzr
+
+
+def test_beetdem_pile_scene_is_the_decks_box_of_five_beet_planes(tmp_path):
+    _, xyzr = _tiny_pile(tmp_path)
+    scene = bp.pile_scene(xyzr)
+    assert len(scene.bodies) == len(xyzr) and all(b.template.n_elements == 1 for b in scene.bodies)
+    walls = {(tuple(map(float, w.point)), tuple(map(float, w.normal))) for w in scene.walls}
+    assert walls == {((0, 0, 0), (0, 0, 1)), ((0, 0, 0), (1, 0, 0)), ((1.5, 0, 0), (-1, 0, 0)),
+                     ((0, 0, 0), (0, 1, 0)), ((0, 1.5, 0), (0, -1, 0))}
+    assert {w.material for w in scene.walls} == {"beet"}          # "primitive type 1"
+    inter = scene.interactions[("beet", "beet")]
+    assert (inter.restitution, inter.static_friction, inter.rolling_friction,
+            inter.rolling_model) == (0.534, 0.728, 0.08, "cdt")
+    assert bp.DT == pytest.approx(2.55487e-4, rel=1e-5)
+
+
+def test_pile_file_with_a_negative_radius_is_refused(tmp_path):
+    path = tmp_path / "bad.txt"
+    path.write_text("0.5 0.5 0.1 0.03\n0.7 0.5 0.1 -0.03\n")
+    with pytest.raises(ValueError, match="radius must be > 0"):
+        bp.read_xyzr(str(path))
+
+
+def test_beetdem_hook_times_the_steps_and_counts_contacts_like_contact_atom(tmp_path):
+    path, xyzr = _tiny_pile(tmp_path)
+    rec = pb.run_beetdem(path, 50, 1)
+    assert rec["elements"] == len(xyzr) and rec["runs"][0]["steps"] == 50
+    assert rec["element_steps_per_s"] == pytest.approx(len(xyzr) * 50 / rec["runs"][0]["wall_s"])
+    assert rec["steps_total"] == 1 + bp.DEFAULT_SETTLE_STEPS + 50
+    # the lattice spacing (120 mm) exceeds two radii (<= 112 mm): nobody touches anybody
+    assert rec["contacts_per_element"] == 0.0
+    assert rec["wall_contacts_per_element"] == pytest.approx(1.0)   # every sphere on the floor
+
+
+def test_contacts_per_element_counts_each_pair_for_both_partners(tmp_path):
+    from beetdem.engine.simulation import Simulation
+
+    xyzr = np.array([[0.5, 0.5, 0.5, 0.04], [0.5, 0.5, 0.579, 0.04], [0.9, 0.9, 0.5, 0.04]])
+    sim = Simulation(bp.pile_scene(xyzr), dt=bp.DT, skin=bp.SKIN, threads=1)
+    pairs, walls = bp.contacts_per_element(sim)
+    assert (pairs, walls) == (pytest.approx(2 / 3), 0.0)
+
+
+def test_a_missing_pile_file_is_reported_not_raised(tmp_path):
+    out = pb.time_beetdem(str(tmp_path / "missing.txt"), [1, 2])
+    assert {k: v["status"] for k, v in out.items()} == {"1": "failed", "2": "failed"}
+
+
+def test_bitwise_identity_compares_the_final_digests_of_the_thread_counts():
+    ok = lambda d: {"status": "ok", "positions_sha256": d}  # noqa: E731
+    assert pb.bitwise_identical({"1": ok("a"), "2": ok("a")}) is True
+    assert pb.bitwise_identical({"1": ok("a"), "2": ok("b")}) is False
+    assert pb.bitwise_identical({"1": ok("a"), "2": {"status": "over budget"}}) is None
 
 
 def test_missing_liggghts_prints_the_install_hint(monkeypatch, capsys, tmp_path):
