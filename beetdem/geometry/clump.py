@@ -85,7 +85,8 @@ class Clump:
     """Spheres filling a solid, in the solid's canonical body frame.
 
     centres (N, 3) [m]; radii (N,) [m]; pitch the voxel size used [m];
-    objective the final smoothed symmetric-difference volume J over the solid's volume [-];
+    objective the final objective J/V + λ((V_u − V)/V)² (module docstring) [-];
+    iterations the L-BFGS-B iterations used;
     frame the :class:`~.mesh.PrincipalFrame` of the input mesh;
     mesh the checked input mesh in its body frame.
     """
@@ -155,7 +156,7 @@ def _greedy(body, params: ClumpParameters, h: float):
         # ties go to the lexicographically largest (x, y, z): a rule on positions, not on
         # array indices, so it does not depend on how the grid happens to be laid out
         tied = np.flatnonzero(score.ravel() == score.max())
-        pos = pts.reshape(-1, 3)[tied]
+        pos = np.rint(pts.reshape(-1, 3)[tied] / hg)                 # integer lattice coordinates
         idx = np.unravel_index(int(tied[np.lexsort((pos[:, 2], pos[:, 1], pos[:, 0]))[-1]]), mask.shape)
         c, r = pts[idx], float(radius[idx])
         centres.append(c)

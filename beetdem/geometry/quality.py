@@ -14,7 +14,7 @@ All figures are computed in the mesh's canonical body frame:
   min_i |p − c_i| − r_i, for points outside the union; nearest point of a dense
   sampling of the union's exposed surface for points inside); and up to
   ``n_surface`` points of the union's exposed surface: exact distance to the
-  mesh (trimesh closest point);
+  mesh (:func:`distance_to_mesh`);
 * shape — extents of the union along the mesh's principal axes, its sphericity
   index and Wadell sphericity (exposed area from the fraction of
   Fibonacci-lattice points on each sphere not inside another);
@@ -78,6 +78,30 @@ def surface_points(mesh, n_points: int) -> tuple[np.ndarray, np.ndarray]:
     pts = np.einsum("sv,fvk->fsk", w, tri).reshape(-1, 3)
     area = np.repeat(np.asarray(mesh.area_faces) / k**2, len(bary))
     return pts, area
+
+
+def distance_to_mesh(mesh, points) -> np.ndarray:
+    """Exact distance from points to the mesh surface [m].
+
+    The nearest vertex bounds the distance by d_v; only faces whose centroid lies
+    within d_v + (largest face circumradius about its centroid) can be closer,
+    and those are tested exactly (trimesh.triangles.closest_point).  (trimesh's
+    own proximity query was seen to miss the closest face.)
+    """
+    points = np.asarray(points, float)
+    tri = np.asarray(mesh.triangles)
+    centroid = tri.mean(axis=1)
+    reach = float(np.max(np.linalg.norm(tri - centroid[:, None, :], axis=2)))
+    bound = cKDTree(mesh.vertices).query(points)[0]
+    near = cKDTree(centroid).query_ball_point(points, bound + reach)
+    counts = np.array([len(n) for n in near])
+    which = np.repeat(np.arange(len(points)), counts)
+    faces = np.concatenate([np.asarray(n, dtype=np.int64) for n in near])
+    closest = trimesh.triangles.closest_point(tri[faces], points[which])
+    dist = np.linalg.norm(closest - points[which], axis=1)
+    out = bound.copy()
+    np.minimum.at(out, which, dist)
+    return out
 
 
 def distance_to_union(points, centres, radii, surface_points) -> np.ndarray:
@@ -196,7 +220,7 @@ def clump_quality(mesh, centres, radii, density: float, pitch: float | None = No
     mesh_pts, mesh_area = surface_points(mesh, n_surface)
     m2c = distance_to_union(mesh_pts, centres, radii, surf_pts)
     pick = surf_pts[rng.permutation(len(surf_pts))[:n_surface]]
-    c2m = trimesh.proximity.closest_point(mesh, pick)[1]
+    c2m = distance_to_mesh(mesh, pick)
     mesh_dims = np.sort(principal_dimensions(mesh.vertices))[::-1]
     clump_dims = np.sort(np.max(centres + radii[:, None], axis=0)
                          - np.min(centres - radii[:, None], axis=0))[::-1]

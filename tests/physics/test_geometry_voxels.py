@@ -8,7 +8,7 @@ import trimesh
 
 from beetdem.geometry import (ClumpParameters, beet_mesh, fill_spheres, representative_beet_mesh,
                               representative_shape)
-from beetdem.geometry.quality import surface_points, union_surface
+from beetdem.geometry.quality import distance_to_mesh, surface_points, union_surface
 from beetdem.geometry.voxels import grid_around, inside_mask
 
 pytestmark = pytest.mark.physics
@@ -62,3 +62,13 @@ def test_surface_points_cover_the_mesh_area_exactly():
 def test_a_voxel_pitch_coarser_than_the_solid_is_a_clear_error():
     with pytest.raises(ValueError, match="too coarse"):
         fill_spheres(trimesh.creation.icosphere(radius=0.01), ClumpParameters(1, 0.005, 0.01, pitch=0.05))
+
+
+def test_distance_to_mesh_is_the_brute_force_minimum_over_all_faces():
+    mesh = beet_mesh(replace(representative_shape(mass=0.5), n_around=16, n_axial=12))
+    rng = np.random.default_rng(5)
+    pts = mesh.sample(200, seed=2) + rng.normal(scale=0.004, size=(200, 3))
+    tri = np.asarray(mesh.triangles)
+    brute = np.array([np.min(np.linalg.norm(trimesh.triangles.closest_point(tri, np.repeat(p[None], len(tri), 0))
+                                            - p, axis=1)) for p in pts])
+    assert distance_to_mesh(mesh, pts) == pytest.approx(brute, abs=1e-15)
