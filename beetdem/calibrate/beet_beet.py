@@ -40,6 +40,7 @@ import beetdem
 from beetdem.calibrate.runner import run_many
 from beetdem.experiments.repose import ReposeParams, repose_params, run_repose, with_beet_beet
 from beetdem.experiments.unloading import UnloadingParams, run_unloading, unloading_params
+from beetdem.geometry import representative_beet_template
 from beetdem.materials import BEET_STEEL, Interaction
 from beetdem.reference import load_paper_table, quantities
 from beetdem.stats import (anova, central_composite, constrained_minima, fit_quadratic_surface,
@@ -49,6 +50,9 @@ FACTORS = ("restitution", "static_friction", "rolling_friction")
 CODED = ("A", "B", "C")
 N_CENTRE = 9
 MAX_EXTENSIONS = 4
+"""Rounds of path extension before giving up."""
+EXTEND_BATCH = 2
+"""Groups added per round (the best group at an end means at least one more is needed)."""
 SEEDS = dict(path=100, ccd=1000, optimum=2000, recommended=2500, unloading=3000)
 """First packing seed of each family of runs (run k uses first + k)."""
 
@@ -60,18 +64,21 @@ def measured_angles() -> tuple[float, float]:
 
 
 def code_version() -> str:
-    """Short SHA-256 of the sources and geometry files a run depends on (the store's
-    folder name: a code change never reuses stale runs)."""
+    """Short SHA-256 of the sources a run depends on and of the beet template's numbers
+    (the store's folder name: a code or geometry change never reuses stale runs)."""
     root = Path(beetdem.__file__).resolve().parent
     files = sorted([*root.glob("engine/*.py"), root / "materials.py", root / "bodies.py"])
     files += [root / "experiments" / f for f in ("repose.py", "unloading.py", "packing.py", "phases.py")]
     files += [root / "measure" / f for f in ("repose.py", "silhouette.py", "profile.py")]
     files += [root / "geometry" / f for f in ("templates.py", "template_io.py")]
-    files += sorted((root.parent / "reference" / "geometry").glob("beet_clump14.*"))
     h = hashlib.sha256()
     for f in files:
         h.update(f.name.encode())
         h.update(f.read_bytes())
+    t = representative_beet_template()  # the numbers a run uses, not the sidecar's metadata
+    for a in (t.offsets, t.radii, np.array([t.mass]), t.inertia):
+        h.update(np.ascontiguousarray(a, dtype=np.float64).tobytes())
+    h.update(t.material.encode())
     return h.hexdigest()[:12]
 
 
@@ -116,6 +123,9 @@ def extend_path(path: pd.DataFrame, side: str) -> pd.DataFrame:
     x = path[list(FACTORS)].to_numpy(float)
     if side == "high":
         new = x[-1] + (x[-1] - x[-2])
+        if new[0] > 1.0:
+            raise ValueError(f"extending the path above group {path.group.iloc[-1]} gives a "
+                             f"restitution {new[0]:.3f} > 1")
         last = path.group.iloc[-1]
         label = "g+1" if last == "g" else f"g+{int(last[2:]) + 1}"
         row = pd.DataFrame([[label, *np.round(new, 6)]], columns=path.columns)
@@ -150,7 +160,8 @@ def steepest_ascent(base: ReposeParams, run, measured: float):
         best = int(np.argmin(err))
         if 0 < best < len(path) - 1:
             break
-        path = extend_path(path, "low" if best == 0 else "high")
+        for _ in range(EXTEND_BATCH):  # two groups at a time: both cores busy
+            path = extend_path(path, "low" if best == 0 else "high")
     else:
         raise RuntimeError(f"the steepest-ascent path still has its best group at an end after "
                            f"{MAX_EXTENSIONS} extensions")

@@ -10,7 +10,8 @@ beet–beet pipelines).  It is small on purpose and stable:
     numbers, strings, booleans or tuples of them).  ``jobs``: number of worker
     processes, default ``os.cpu_count()``; ``jobs=1`` runs in this process.
     Workers are started with the ``"spawn"`` context (no fork of a process that
-    may hold Numba threads).  The result of each call depends only on ``p``
+    may hold Numba threads), so a *script* calling ``run_many`` with ``jobs > 1``
+    needs the usual ``if __name__ == "__main__":`` guard.  The result of each call depends only on ``p``
     (experiments draw their randomness from a seed field), so the returned
     list is the same whatever ``jobs`` is.  ``progress=True`` prints one
     updating line ``label: k/n done (s from store), elapsed, eta`` on stderr.

@@ -17,6 +17,10 @@ COMMAND_MODULES = (
     "repose_angle",
     "clump",
     "beet",
+    "run",
+    "calibrate",
+    "tolerance_report",
+    "run_repose", "reproduce",
 )
 
 

@@ -21,11 +21,14 @@ Open choices, stated (also in ``reference/paper/NOTES.md``):
   that pose perturbed by a seeded isotropic
   Gaussian rotation vector of ``orientation_sigma_deg`` per component (default
   3°), applied before placing the lowest point ``drop_gap`` above the plate.
-* **Phases**: ``settle`` — the plate rests horizontal for ``settle_duration``
-  (1 s) while the body drops the 0.5 mm gap and comes to rest (checked: the
-  kinetic energy must then be below ``settle_energy`` = 1e-4 J); ``tilt`` — the
-  plate turns at ``tilt_rate`` (1°/s) from horizontal until sliding starts
-  (stop rule).
+* **Phases**: ``settle`` — on the horizontal, static plate the body drops the
+  0.5 mm gap and comes to rest (stop rule: kinetic energy below
+  ``settle_energy`` = 1e-5 J at 5 consecutive checks 50 steps apart, within
+  ``settle_max_duration`` = 5 s); ``tilt`` — a second scene starts from the
+  settled pose and velocities (the tangential springs of a body at rest on a
+  horizontal plate hold next to nothing, so dropping that history is a
+  negligible change) with the plate turning at ``tilt_rate`` (1°/s) from
+  horizontal until sliding starts (stop rule below).
 * **Onset of sliding**: the first check (every 10 steps, 0.0026° of tilt at the
   default step and rate) at which the centre of mass has moved more than
   ``slide_threshold`` = 0.5 mm *in the plane of the plate* (plate-frame x, y)
@@ -51,7 +54,7 @@ import numpy as np
 from beetdem.engine.scene import Scene
 from beetdem.engine.simulation import Simulation
 from beetdem.engine.walls import Motion, rectangle
-from beetdem.experiments.common import (Phase, lowest_point_offset, perturbed_orientation,
+from beetdem.experiments.common import (Phase, kinetic_energy_below, lowest_point_offset, perturbed_orientation,
                                         quat_from_axis_angle, resting_orientation, rotate, run_phases,
                                         summarise)
 from beetdem.materials import BEET, BEET_BEET, STEEL, Interaction
@@ -73,8 +76,8 @@ class SlideParams:
     plate_side             plate edge length [m] (0.300)
     tilt_rate              ω [rad/s] (1°/s)
     slide_threshold        in-plane displacement marking the onset [m] (0.5 mm)
-    settle_duration        horizontal settling phase [s] (1.0)
-    settle_energy          kinetic energy the body must be below after settling [J] (1e-4)
+    settle_max_duration    limit of the settling phase [s] (5)
+    settle_energy          rest criterion of the settling phase [J] (1e-5)
     max_angle              give up (RuntimeError) if no sliding by this plate angle [rad] (70°)
     drop_gap               initial gap of the lowest point above the plate [m] (0.5 mm)
     seed, orientation_sigma_deg   orientation perturbation (see module docstring)
@@ -87,8 +90,8 @@ class SlideParams:
     plate_side: float = 0.300
     tilt_rate: float = math.radians(1.0)
     slide_threshold: float = 0.5e-3
-    settle_duration: float = 1.0
-    settle_energy: float = 1.0e-4
+    settle_max_duration: float = 5.0
+    settle_energy: float = 1.0e-5
     max_angle: float = math.radians(70.0)
     drop_gap: float = 0.5e-3
     seed: int = 0
@@ -98,7 +101,7 @@ class SlideParams:
 
     def __post_init__(self):
         Interaction(self.restitution, self.static_friction, self.rolling_friction)  # validates
-        for name in ("plate_side", "tilt_rate", "slide_threshold", "settle_duration", "max_angle"):
+        for name in ("plate_side", "tilt_rate", "slide_threshold", "settle_max_duration", "settle_energy", "max_angle"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be > 0, got {v}")
@@ -126,28 +129,45 @@ def initial_orientation(p: SlideParams) -> np.ndarray:
     return perturbed_orientation(base, p.seed, math.radians(p.orientation_sigma_deg))
 
 
-def build_scene(p: SlideParams) -> Scene:
-    """Horizontal plate (turning about x = −side/2 from t = settle_duration) and the pair above it."""
-    from beetdem.geometry import bonded_pair_template
-
+def _scene(p: SlideParams) -> Scene:
     interactions = {("beet", "beet"): BEET_BEET,
                     ("beet", "steel"): Interaction(p.restitution, p.static_friction,
                                                    p.rolling_friction)}
-    scene = Scene(materials={"beet": BEET, "steel": STEEL}, interactions=interactions)
+    return Scene(materials={"beet": BEET, "steel": STEEL}, interactions=interactions)
+
+
+def _plate(p: SlideParams, motion: Motion):
+    return rectangle((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0), p.plate_side,
+                     p.plate_side, motion=motion, name="tilting plate")
+
+
+def build_scene(p: SlideParams) -> Scene:
+    """Settling scene: the static horizontal plate and the pair, lowest point ``drop_gap`` above it."""
+    from beetdem.geometry import bonded_pair_template
+
+    scene = _scene(p)
     template = bonded_pair_template()
     quat = initial_orientation(p)
     z_com = p.drop_gap - lowest_point_offset(template, quat)
     scene.add_body(template, (0.0, 0.0, z_com), quat)
-    motion = Motion(angular_velocity=(0.0, -p.tilt_rate, 0.0), pivot=tuple(pivot(p)),
-                    start=p.settle_duration)
-    scene.add_wall(rectangle((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0), p.plate_side,
-                             p.plate_side, motion=motion, name="tilting plate"))
+    scene.add_wall(_plate(p, Motion()))
+    return scene
+
+
+def build_tilt_scene(p: SlideParams, position, orientation, velocity, angular_velocity) -> Scene:
+    """Tilting scene: the settled pair and the plate turning about x = −side/2 from t = 0."""
+    from beetdem.geometry import bonded_pair_template
+
+    scene = _scene(p)
+    scene.add_body(bonded_pair_template(), position, orientation, velocity, angular_velocity)
+    scene.add_wall(_plate(p, Motion(angular_velocity=(0.0, -p.tilt_rate, 0.0),
+                                    pivot=tuple(pivot(p)))))
     return scene
 
 
 def plate_angle(p: SlideParams, t: float) -> float:
-    """Plate angle [rad] at time t (0 during settling)."""
-    return max(0.0, t - p.settle_duration) * p.tilt_rate
+    """Plate angle [rad] at time t of the tilting scene."""
+    return max(0.0, t) * p.tilt_rate
 
 
 def in_plate_frame(p: SlideParams, x, angle: float) -> np.ndarray:
@@ -178,27 +198,27 @@ class SlideDetector:
 
 
 def phases(p: SlideParams, detector: SlideDetector) -> list[Phase]:
-    tilt_time = p.max_angle / p.tilt_rate + 1.0
-    return [Phase("settle", p.settle_duration),
-            Phase("tilt", tilt_time, stop=detector, check_every=10)]
+    """settle (on the first scene), tilt (on the second)."""
+    return [Phase("settle", p.settle_max_duration,
+                  stop=kinetic_energy_below(p.settle_energy, hold=5), check_every=50),
+            Phase("tilt", p.max_angle / p.tilt_rate + 1.0, stop=detector, check_every=10)]
 
 
 def run_slide(p: SlideParams = SlideParams()) -> SlideResult:
-    """Run one tilting-plate test; RuntimeError if the body did not settle or never slides."""
-    sim = Simulation(build_scene(p), dt=p.dt, dt_fraction=p.dt_fraction, threads=1)
+    """Run one tilting-plate test; RuntimeError if the body does not settle or never slides."""
     detector = SlideDetector(p)
     settle, tilt = phases(p, detector)
+    sim = Simulation(build_scene(p), dt=p.dt, dt_fraction=p.dt_fraction, threads=1)
     run_phases(sim, [settle])
-    ke = sim.kinetic_energy()
-    if not ke < p.settle_energy:
-        raise RuntimeError(f"the pair did not settle: kinetic energy {ke:.3g} J after "
-                           f"{p.settle_duration} s (limit {p.settle_energy} J)")
-    detector(sim)  # records the settled position as the origin
+    ke, t_settle = sim.kinetic_energy(), sim.time
+    sim = Simulation(build_tilt_scene(p, sim.pos[0], sim.quat[0], sim.vel[0], sim.omega[0]),
+                     dt=sim.dt, threads=1)
+    detector(sim)  # the settled position in the plate frame is the origin
     run_phases(sim, [tilt])
     a = detector.angle
     return SlideResult(sliding_angle=a, sliding_angle_deg=math.degrees(a), tan_angle=math.tan(a),
                        settle_energy=ke, tilt_rate=p.tilt_rate, dt=sim.dt, seed=p.seed,
-                       sim_time=sim.time)
+                       sim_time=t_settle + sim.time)
 
 
 def replicate_params(p: SlideParams, n: int) -> list[SlideParams]:

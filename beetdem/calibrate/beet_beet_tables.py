@@ -1,0 +1,96 @@
+"""Writing the regenerated beet–beet tables (reference/regenerated/) with their provenance.
+
+Files (plain CSV, read by :func:`beetdem.reference.load_table`), each with a
+sidecar ``<name>.meta.json`` (generator, UTC date, git commit and dirty files,
+fidelity, code version of the runs) — the format of scripts/regenerate_reference.py:
+
+table5.csv               steepest-ascent path (+ extensions), angles, Eq. 5 errors, ``is_best``
+table6.csv               coded levels −1.682 … 1.682 in natural units
+table7.csv               the 23 CCD runs: coded and natural factors, seed, angle, Y
+table8.csv               ANOVA of Eq. 9 (type III SS, lack of fit, pure error)
+beet_beet_eq9.csv        coefficients of the Y model and of the angle model, R²
+beet_beet_optimum.csv    verification runs at the Eq. 10 optimum and the recommended iso-response point
+beet_beet_validation.csv mean, std and Eq. 5 error of the verification and unloading runs
+beet_beet_iso_set.csv    grid points of the ±α cube where the angle model predicts 31.41°
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from beetdem.calibrate.beet_beet import BeetBeetResult, code_version
+
+FILES = ("table5", "table6", "table7", "table8", "beet_beet_eq9", "beet_beet_optimum",
+         "beet_beet_validation", "beet_beet_iso_set")
+
+
+def frames(result: BeetBeetResult) -> dict:
+    """The tables to write, by file stem."""
+    t5 = result.table5.copy()
+    t5["is_best"] = t5.relative_error_pct == t5.relative_error_pct.min()
+    return {"table5": t5, "table6": result.table6, "table7": result.table7, "table8": result.table8,
+            "beet_beet_eq9": result.eq9, "beet_beet_optimum": result.optimum,
+            "beet_beet_validation": result.validation, "beet_beet_iso_set": result.iso_set}
+
+
+def git_state(root: Path) -> dict:
+    def git(*a):
+        try:
+            return subprocess.run(["git", *a], cwd=root, capture_output=True, text=True,
+                                  timeout=30).stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            return ""
+    return {"commit": git("rev-parse", "HEAD"),
+            "dirty_files": [ln[3:] for ln in git("status", "--porcelain", "--untracked-files=no").splitlines()]}
+
+
+def write_tables(result: BeetBeetResult, outdir, generator: str, settings: dict | None = None) -> list[Path]:
+    """Write every table of ``result`` and its sidecar into ``outdir``; returns the paths."""
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    root = Path(__file__).resolve().parents[2]
+    meta = {"generator": generator,
+            "date_utc": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+            "git": git_state(root), "python": sys.version.split()[0], "fidelity": result.fidelity,
+            "code_version": code_version(),
+            "beet_steel": {"restitution": result.beet_steel.restitution,
+                           "static_friction": result.beet_steel.static_friction,
+                           "rolling_friction": result.beet_steel.rolling_friction},
+            "settings": settings or {}}
+    written = []
+    for name, frame in frames(result).items():
+        path = outdir / f"{name}.csv"
+        frame.to_csv(path, index=False, float_format=_float_format)
+        side = path.with_suffix(".meta.json")
+        side.write_text(json.dumps(dict(meta, file=path.name), indent=1, sort_keys=True, default=str) + "\n")
+        written += [path, side]
+    return written
+
+
+def _float_format(x) -> str:
+    return f"{x:.6g}" if np.isfinite(x) else ""
+
+
+def format_summary(result: BeetBeetResult) -> str:
+    """A short text summary of the pipeline's outcome."""
+    lines = [f"beet–beet calibration ({result.fidelity} fidelity; beet–steel e = "
+             f"{result.beet_steel.restitution:.3f}, μs = {result.beet_steel.static_friction:.3f}, "
+             f"μr = {result.beet_steel.rolling_friction:.3f})"]
+    t5 = result.table5
+    lines.append("Table 5: " + ", ".join(f"{g} {a:.2f}° ({e:.2f} %)" for g, a, e in
+                                         zip(t5.group, t5.simulated_angle_deg, t5.relative_error_pct)))
+    t8 = result.table8.set_index("source")
+    for src in ("Model", "Lack of fit"):
+        if src in t8.index:
+            lines.append(f"Table 8 {src}: F = {t8.loc[src, 'f_value']:.3g}, p = {t8.loc[src, 'p_value']:.3g}")
+    for _, v in result.validation.iterrows():
+        lines.append(f"{v.experiment}: e = {v.restitution:.3f}, μs = {v.static_friction:.3f}, "
+                     f"μr = {v.rolling_friction:.3f}: {v.runs_deg} -> mean {v.mean_deg:.2f}° "
+                     f"± {v.std_deg:.2f}, vs {v.measured_deg:.2f}°: {v.relative_error_pct:.2f} %")
+    return "\n".join(lines)

@@ -1,0 +1,316 @@
+"""The paper's beet–steel calibration (Sections 2.2.1, 3.1–3.3): sweeps, Eqs. 6–8, validation.
+
+1. **Sweeps** (the paper's designs): Table 2, drop at H0 = 450 mm over
+   e = 0.41, 0.45, 0.49, 0.53, 0.56 (5 replicates each — the paper does not say
+   how many it ran; the mean is used); Table 3, tilting plate over
+   μs = 0.55 … 0.95 (7 values × 5 replicates, e = 0.517, μr = 0); Table 4,
+   incline rolling over μr = 0.090 … 0.130 (7 × 5, e = 0.517, μs = 0.757).
+   Replicate k has seed k (orientation perturbation only).
+2. **Fit** y = a x² + b x + c to the replicate means (:func:`beetdem.stats.fit_quadratic`)
+   and **invert** it at the *measured* bench values 108.84 mm, 37.14°, 656.3 mm.
+3. **Extension**: if a target lies outside the range of the replicate means
+   over the paper's design, the design is extended on the side the target
+   lies, one step at a time with the design's end spacing (e.g. 0.56 → 0.59 →
+   0.62 …), at most ``MAX_EXTENSION`` steps; the extension is recorded (rows
+   marked ``extension``) and the fit uses all rows; the paper's rows stay in
+   the comparison with the paper.
+4. **Validation** at the calibrated value, every other setting as in its
+   sweep: drop at H0 = 400, 450, 500 mm × 3 replicates (seeds 1000…),
+   3 sliding runs, 5 rolling runs; relative errors (Eq. 5) against the
+   measured means.
+
+All runs go through :func:`beetdem.calibrate.runner.run_many`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from beetdem.calibrate.runner import run_many
+from beetdem.experiments import drop, roll, slide
+from beetdem.reference import load_paper_table, quantities
+from beetdem.stats import QuadraticCurve, fit_quadratic, relative_error_pct
+
+__all__ = ["SWEEPS", "SweepSpec", "SweepTable", "BeetSteelCalibration", "run_sweep",
+           "calibrate_beet_steel", "measured_targets"]
+
+MAX_EXTENSION = 8
+REPLICATES = 5
+VALIDATION_SEED = 1000
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """One sweep: which experiment, which parameter, the paper's design, the response."""
+
+    name: str          # "table2" | "table3" | "table4"
+    equation: str      # "eq6" | "eq7" | "eq8"
+    parameter: str     # params field swept
+    design: tuple      # the paper's x values
+    response: str      # result field
+    unit_scale: float  # result (SI) -> reported unit (mm or deg)
+    unit: str
+    x_column: str
+    y_column: str
+    replicates: int = REPLICATES
+
+
+SWEEPS = {
+    "table2": SweepSpec("table2", "eq6", "restitution", (0.41, 0.45, 0.49, 0.53, 0.56),
+                        "rebound_height", 1e3, "mm", "restitution_x1", "rebound_height_y1_mm"),
+    "table3": SweepSpec("table3", "eq7", "static_friction",
+                        (0.55, 0.62, 0.69, 0.76, 0.83, 0.90, 0.95), "sliding_angle_deg", 1.0,
+                        "deg", "static_friction_x2", "inclination_angle_y2_deg"),
+    "table4": SweepSpec("table4", "eq8", "rolling_friction",
+                        (0.090, 0.097, 0.103, 0.110, 0.117, 0.123, 0.130), "rolling_distance",
+                        1e3, "mm", "rolling_friction_x3", "rolling_distance_y3_mm"),
+}
+
+_EXPERIMENT = {"table2": (drop.run_drop, drop.DropParams()),
+               "table3": (slide.run_slide, slide.SlideParams()),
+               "table4": (roll.run_roll, roll.RollParams())}
+
+
+def measured_targets() -> dict[str, float]:
+    """The bench values the sweeps are inverted at (reported units), from reference/paper."""
+    bench = quantities("measured_bench")
+    rebound = load_paper_table("measured_rebound", ("drop_height_H0_mm", "rebound_mean_H1_mm"))
+    h0 = float(bench["rebound_range_drop_height_H0_mm"])
+    row = rebound[rebound["drop_height_H0_mm"] == h0]
+    return {"table2": float(row["rebound_mean_H1_mm"].iloc[0]),
+            "table3": float(bench["sliding_angle_alpha_deg"]),
+            "table4": float(bench["rolling_horizontal_distance_L_mm"])}
+
+
+@dataclass(frozen=True)
+class SweepRow:
+    x: float
+    mean: float
+    std: float
+    values: tuple
+    source: str  # "paper design" | "extension"
+
+
+@dataclass(frozen=True)
+class SweepTable:
+    spec: SweepSpec
+    rows: tuple
+    curve: QuadraticCurve
+    target: float
+    calibrated: float
+    extended: str  # "" or a sentence saying how the design was extended
+
+
+def _params_for(spec: SweepSpec, x: float, seeds) -> list:
+    fn, base = _EXPERIMENT[spec.name]
+    return [replace(base, **{spec.parameter: float(x)}, seed=int(s)) for s in seeds]
+
+
+def run_sweep(spec: SweepSpec, xs, jobs=None, store=None, progress=True) -> list[SweepRow]:
+    """Run ``spec.replicates`` replicates at each x; per-x means and sample std (reported units)."""
+    fn = _EXPERIMENT[spec.name][0]
+    xs = [float(x) for x in xs]
+    params = [q for x in xs for q in _params_for(spec, x, range(spec.replicates))]
+    results = run_many(fn, params, jobs=jobs, store=store, progress=progress, label=spec.name)
+    rows = []
+    for k, x in enumerate(xs):
+        vals = np.array([getattr(r, spec.response) * spec.unit_scale
+                         for r in results[k * spec.replicates:(k + 1) * spec.replicates]])
+        source = "paper design" if any(math.isclose(x, d) for d in spec.design) else "extension"
+        rows.append(SweepRow(x, float(vals.mean()), float(vals.std(ddof=1)) if len(vals) > 1 else 0.0,
+                             tuple(float(v) for v in vals), source))
+    return rows
+
+
+def _extension_step(design, side: str) -> float:
+    d = np.diff(np.asarray(design, float))
+    return float(d[-1] if side == "up" else d[0])
+
+
+def sweep_and_fit(spec: SweepSpec, target: float, jobs=None, store=None,
+                  progress=True) -> SweepTable:
+    """The paper's design, extended with its end spacing until the target is bracketed."""
+    xs = list(spec.design)
+    rows = run_sweep(spec, xs, jobs, store, progress)
+    note = ""
+    for _ in range(MAX_EXTENSION):
+        means = np.array([r.mean for r in rows])
+        if means.min() <= target <= means.max():
+            break
+        increasing = np.polyfit([r.x for r in rows], means, 1)[0] > 0
+        side = "up" if (target > means.max()) == increasing else "down"
+        step = _extension_step(spec.design, side)
+        edge = max(r.x for r in rows) if side == "up" else min(r.x for r in rows)
+        x_new = round(edge + step if side == "up" else edge - step, 6)
+        if x_new <= 0 or (spec.parameter == "restitution" and x_new > 1.0):
+            break
+        rows = sorted(rows + run_sweep(spec, [x_new], jobs, store, progress), key=lambda r: r.x)
+        ext = [r.x for r in rows if r.source == "extension"]
+        note = (f"target {target:g} {spec.unit} outside the means over the paper's design; "
+                f"extended {'upwards' if side == 'up' else 'downwards'} by {abs(step):g} "
+                f"to x = {', '.join(f'{x:g}' for x in ext)}")
+    curve = fit_quadratic([r.x for r in rows], [r.mean for r in rows])
+    calibrated = curve.inverse(target)
+    return SweepTable(spec, tuple(rows), curve, target, float(calibrated), note)
+
+
+@dataclass(frozen=True)
+class ValidationRow:
+    experiment: str
+    parameter: str
+    parameter_value: float
+    drop_height_mm: float | None
+    measured: float
+    unit: str
+    runs: tuple
+    mean: float
+    std: float
+    relative_error_pct: float
+
+
+@dataclass(frozen=True)
+class BeetSteelCalibration:
+    tables: dict
+    restitution: float
+    static_friction: float
+    rolling_friction: float
+    validation: tuple = field(default_factory=tuple)
+
+
+def run_validation(e: float, mu_s: float, mu_r: float, jobs=None, store=None,
+                   progress=True) -> list[ValidationRow]:
+    """The paper's validation runs at the calibrated values (see the module docstring)."""
+    rebound = load_paper_table("measured_rebound", ("drop_height_H0_mm", "rebound_mean_H1_mm"))
+    targets = measured_targets()
+    seeds3, seeds5 = range(VALIDATION_SEED, VALIDATION_SEED + 3), range(VALIDATION_SEED, VALIDATION_SEED + 5)
+    cases = []  # (experiment, fn, params list, response, scale, unit, measured, height, parameter, value)
+    for h0_mm, h1_mm in zip(rebound["drop_height_H0_mm"], rebound["rebound_mean_H1_mm"]):
+        ps = [drop.DropParams(height=float(h0_mm) / 1e3, restitution=e, seed=s) for s in seeds3]
+        cases.append((f"rebound_beet_steel_{int(h0_mm)}", drop.run_drop, ps, "rebound_height", 1e3,
+                      "mm", float(h1_mm), float(h0_mm), "restitution", e))
+    cases.append(("sliding_beet_steel", slide.run_slide,
+                  [slide.SlideParams(static_friction=mu_s, seed=s) for s in seeds3],
+                  "sliding_angle_deg", 1.0, "deg", targets["table3"], None, "static_friction", mu_s))
+    cases.append(("rolling_beet_steel", roll.run_roll,
+                  [roll.RollParams(rolling_friction=mu_r, seed=s) for s in seeds5],
+                  "rolling_distance", 1e3, "mm", targets["table4"], None, "rolling_friction", mu_r))
+    rows = []
+    for name, fn, ps, response, scale, unit, measured, h0, pname, pval in cases:
+        res = run_many(fn, ps, jobs=jobs, store=store, progress=progress, label=name)
+        vals = np.array([getattr(r, response) * scale for r in res])
+        mean = float(vals.mean())
+        rows.append(ValidationRow(name, pname, float(pval), h0, measured, unit,
+                                  tuple(float(v) for v in vals), mean, float(vals.std(ddof=1)),
+                                  float(relative_error_pct(mean, measured))))
+    return rows
+
+
+def geometry_key() -> str:
+    """First 12 hex digits of the SHA-256 of the committed clump and pair template files."""
+    import hashlib
+
+    from beetdem.geometry.templates import CLUMP_FILE, PAIR_FILE, REFERENCE_DIR
+    h = hashlib.sha256()
+    for name in (CLUMP_FILE, PAIR_FILE):
+        h.update((REFERENCE_DIR / name).read_bytes())
+    return h.hexdigest()[:12]
+
+
+def calibrate_beet_steel(jobs=None, store=None, progress=True) -> BeetSteelCalibration:
+    """Sweeps, fits, inversion at the measured targets, and validation (Sections 3.1–3.3).
+
+    ``store`` (a directory) is used through its sub-directory ``geometry-<key>``
+    (:func:`geometry_key`), so runs made with other template files are never reused.
+    """
+    if store is not None:
+        from pathlib import Path
+        store = Path(store) / f"geometry-{geometry_key()}"
+    targets = measured_targets()
+    tables = {name: sweep_and_fit(spec, targets[name], jobs, store, progress)
+              for name, spec in SWEEPS.items()}
+    e, mu_s, mu_r = (tables[k].calibrated for k in ("table2", "table3", "table4"))
+    validation = run_validation(e, mu_s, mu_r, jobs, store, progress)
+    return BeetSteelCalibration(tables, e, mu_s, mu_r, tuple(validation))
+
+
+# ---- tables for writing and printing -------------------------------------------------------
+def table_frame(table: SweepTable):
+    """One regenerated table (Table 2, 3 or 4) as a DataFrame, reported units."""
+    import pandas as pd
+
+    s = table.spec
+    return pd.DataFrame({
+        "no": range(1, len(table.rows) + 1),
+        s.x_column: [r.x for r in table.rows],
+        s.y_column: [round(r.mean, 4) for r in table.rows],
+        f"std_{s.unit}": [round(r.std, 4) for r in table.rows],
+        "replicates": [len(r.values) for r in table.rows],
+        "source": [r.source for r in table.rows],
+        f"runs_{s.unit}": [" ".join(f"{v:.4f}" for v in r.values) for r in table.rows],
+    })
+
+
+def fits_frame(cal: BeetSteelCalibration):
+    import pandas as pd
+
+    return pd.DataFrame([{"table": k, "equation": t.spec.equation, "parameter": t.spec.parameter,
+                          "a_x2": t.curve.a, "b_x": t.curve.b, "c": t.curve.c,
+                          "r_squared": t.curve.r_squared, "x_min": t.curve.x_min,
+                          "x_max": t.curve.x_max, f"target_y": t.target, "unit": t.spec.unit,
+                          "solved_x": t.calibrated, "extension": t.extended}
+                         for k, t in cal.tables.items()])
+
+
+def validation_frame(cal: BeetSteelCalibration):
+    import pandas as pd
+
+    return pd.DataFrame([{"experiment": v.experiment, "parameter": v.parameter,
+                          "parameter_value": round(v.parameter_value, 6),
+                          "drop_height_H0_mm": v.drop_height_mm, "n_runs": len(v.runs),
+                          "measured": v.measured, "unit": v.unit, "simulated_mean": round(v.mean, 4),
+                          "simulated_std": round(v.std, 4),
+                          "relative_error_pct": round(v.relative_error_pct, 4),
+                          "runs": " ".join(f"{x:.4f}" for x in v.runs)} for v in cal.validation])
+
+
+def calibrated_frame(cal: BeetSteelCalibration):
+    import pandas as pd
+
+    return pd.DataFrame([{"restitution": round(cal.restitution, 6),
+                          "static_friction": round(cal.static_friction, 6),
+                          "rolling_friction": round(cal.rolling_friction, 6)}])
+
+
+def plot_fits(cal: BeetSteelCalibration, outdir) -> list:
+    """The three fit curves with their points and the target (the paper's Figs. 6–8), as PNGs."""
+    from pathlib import Path
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as exc:  # optional extra
+        raise RuntimeError("--plot needs matplotlib (pip install matplotlib)") from exc
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    figs = {"table2": "fig6_restitution.png", "table3": "fig7_static_friction.png",
+            "table4": "fig8_rolling_friction.png"}
+    written = []
+    for key, t in cal.tables.items():
+        fig, ax = plt.subplots(figsize=(5, 3.6))
+        xs = np.array([r.x for r in t.rows])
+        ax.errorbar(xs, [r.mean for r in t.rows], yerr=[r.std for r in t.rows], fmt="o", label="beetdem")
+        grid = np.linspace(xs.min(), xs.max(), 200)
+        ax.plot(grid, t.curve(grid), "-", label=f"fit, R² = {t.curve.r_squared:.4f}")
+        ax.axhline(t.target, ls="--", c="grey", label=f"measured {t.target:g} {t.spec.unit}")
+        ax.axvline(t.calibrated, ls=":", c="k", label=f"{t.spec.parameter} = {t.calibrated:.3f}")
+        ax.set_xlabel(t.spec.parameter)
+        ax.set_ylabel(f"{t.spec.response} [{t.spec.unit}]")
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(outdir / figs[key], dpi=120)
+        plt.close(fig)
+        written.append(outdir / figs[key])
+    return written

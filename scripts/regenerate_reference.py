@@ -1,0 +1,136 @@
+#!/usr/bin/env python3
+"""Regenerate ``reference/regenerated/`` from beetdem's own simulations, stage by stage.
+
+    python3 scripts/regenerate_reference.py --stage beet-steel [--jobs N] [--store DIR]
+    python3 scripts/regenerate_reference.py --list
+
+Each stage is a function ``stage_<name>(args, outdir) -> list[Path]`` registered
+in :data:`STAGES`; it writes its CSV files and, next to each, a sidecar
+``<name>.meta.json`` naming the generator, the date, the git commit (and
+whether the tree was dirty), the settings and the input geometry.  The CSVs
+stay plain (no comment lines) so that ``beetdem.reference.load_table`` reads
+them.  Stages of other pipelines (beet–beet, issue 6) are added the same way.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import hashlib
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+OUTDIR = ROOT / "reference" / "regenerated"
+
+
+def git_state() -> dict:
+    def git(*a):
+        return subprocess.run(["git", *a], cwd=ROOT, capture_output=True, text=True).stdout.strip()
+    return {"commit": git("rev-parse", "HEAD"),
+            "dirty_files": [l[3:] for l in git("status", "--porcelain", "--untracked-files=no").splitlines()]}
+
+
+def file_sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def write_table(frame, path: Path, meta: dict) -> list[Path]:
+    """Write ``frame`` to ``path`` (CSV) and its sidecar ``path.with_suffix('.meta.json')``."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    frame.to_csv(path, index=False)
+    side = path.with_suffix(".meta.json")
+    side.write_text(json.dumps(dict(meta, file=path.name), indent=1, sort_keys=True, default=str) + "\n")
+    return [path, side]
+
+
+def common_meta(stage: str, settings: dict) -> dict:
+    return {"generator": f"scripts/regenerate_reference.py --stage {stage}",
+            "date_utc": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+            "git": git_state(), "python": sys.version.split()[0], "settings": settings}
+
+
+def stage_beet_steel(args, outdir: Path) -> list[Path]:
+    """Tables 2-4, the fits (Eqs. 6-8), calibrated e, mu_s, mu_r and the validation runs."""
+    from dataclasses import asdict
+
+    from beetdem.calibrate import beet_steel as bs
+    from beetdem.experiments import drop, roll, slide
+    from beetdem.geometry.templates import CLUMP_FILE, PAIR_FILE, REFERENCE_DIR
+
+    t0 = time.perf_counter()
+    cal = bs.calibrate_beet_steel(jobs=args.jobs, store=args.store, progress=True)
+    wall = time.perf_counter() - t0
+    settings = {"jobs": args.jobs, "wall_seconds": round(wall, 1),
+                "replicates": bs.REPLICATES, "validation_seed": bs.VALIDATION_SEED,
+                "max_extension_steps": bs.MAX_EXTENSION,
+                "drop_defaults": asdict(drop.DropParams()), "slide_defaults": asdict(slide.SlideParams()),
+                "roll_defaults": asdict(roll.RollParams()),
+                "geometry": {CLUMP_FILE: file_sha256(REFERENCE_DIR / CLUMP_FILE),
+                             PAIR_FILE: file_sha256(REFERENCE_DIR / PAIR_FILE)},
+                "targets": bs.measured_targets()}
+    meta = common_meta("beet-steel", settings)
+    written = []
+    for name, table in cal.tables.items():
+        written += write_table(bs.table_frame(table), outdir / f"{name}.csv",
+                               dict(meta, sweep=asdict(table.spec), extension=table.extended))
+    written += write_table(bs.fits_frame(cal), outdir / "beet_steel_fits.csv", meta)
+    written += write_table(bs.validation_frame(cal), outdir / "beet_steel_validation.csv", meta)
+    written += write_table(bs.calibrated_frame(cal), outdir / "calibrated_beet_steel.csv", meta)
+    print(f"beet-steel: e = {cal.restitution:.4f}, mu_s = {cal.static_friction:.4f}, "
+          f"mu_r = {cal.rolling_friction:.4f}; {wall:.0f} s", file=sys.stderr)
+    return written
+
+
+def stage_beet_beet(args, outdir: Path) -> list[Path]:
+    """Tables 5-8, Eq. 9, the Eq. 10 optimum + verification, the iso-response set, the unloading validation."""
+    import pandas as pd
+
+    from beetdem.calibrate.beet_beet import calibrate_beet_beet
+    from beetdem.calibrate.beet_beet_tables import format_summary, write_tables
+    from beetdem.materials import BEET_STEEL, Interaction
+
+    fidelity = getattr(args, "fidelity", None) or "full"
+    cal = outdir / "calibrated_beet_steel.csv"
+    if cal.is_file():
+        row = pd.read_csv(cal).iloc[0]
+        steel, source = Interaction(float(row.restitution), float(row.static_friction),
+                                    float(row.rolling_friction)), cal.name
+    else:
+        steel, source = BEET_STEEL, "paper values (no calibrated_beet_steel.csv)"
+    store = Path(args.store) / "beet-beet" if args.store else None
+    result = calibrate_beet_beet(fidelity, jobs=args.jobs, store=store, progress=True, beet_steel=steel)
+    print(format_summary(result), file=sys.stderr)
+    return write_tables(result, outdir, generator=f"scripts/regenerate_reference.py --stage beet-beet "
+                        f"--fidelity {fidelity}", settings={"jobs": args.jobs, "beet_steel_source": source})
+
+
+STAGES = {"beet-steel": stage_beet_steel, "beet-beet": stage_beet_beet}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--stage", action="append", choices=sorted(STAGES),
+                        help="stage to run (repeatable; default all)")
+    parser.add_argument("--list", action="store_true", help="list the stages and exit")
+    parser.add_argument("--jobs", type=int, default=None, help="worker processes (default all cores)")
+    parser.add_argument("--store", default=None, help="resumable result store directory (default none)")
+    parser.add_argument("--fidelity", choices=("quick", "full"), default="full",
+                        help="beet-beet stage: pile size (default full)")
+    parser.add_argument("--outdir", default=str(OUTDIR), help="output directory (reference/regenerated)")
+    args = parser.parse_args(argv)
+    if args.list:
+        for name, fn in STAGES.items():
+            print(f"{name}: {fn.__doc__.splitlines()[0]}")
+        return 0
+    for stage in args.stage or list(STAGES):
+        for path in STAGES[stage](args, Path(args.outdir)):
+            print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
