@@ -28,6 +28,8 @@ def register(subparsers) -> None:
     p.add_argument("--out", required=True, help="output CSV (a .json sidecar is written beside it)")
     p.add_argument("--seed", type=int, default=0, help="seed (tie-breaking, quality sampling)")
     p.add_argument("--pitch-mm", type=float, default=None, help="voxel size [mm] (default: longest extent/48)")
+    p.add_argument("--quality-pitch-mm", type=float, default=None,
+                   help="grid size of the quality integrals [mm] (default: longest extent/100)")
     p.add_argument("--mesh-unit", choices=sorted(UNITS), default="m", help="length unit of the mesh file")
     p.add_argument("--density", type=float, default=BEET.density, help="density [kg/m^3] (default 1100)")
     p.add_argument("--mass-from", choices=("mesh", "union"), default="mesh",
@@ -42,8 +44,12 @@ def run(args) -> int:
 
     if args.spheres < 1:
         raise UserError(f"--spheres must be >= 1, got {args.spheres}")
+    if not args.density > 0:
+        raise UserError(f"--density must be > 0 kg/m^3, got {args.density}")
     if args.rmin_mm > args.rmax_mm:
         raise UserError(f"--rmin-mm {args.rmin_mm} exceeds --rmax-mm {args.rmax_mm}")
+    if args.plot:
+        _matplotlib()                          # fail before the work, not after
     path = Path(args.mesh)
     mesh = load_mesh(path)
     if args.mesh_unit != "m":
@@ -52,7 +58,8 @@ def run(args) -> int:
                              pitch=None if args.pitch_mm is None else args.pitch_mm * 1e-3, seed=args.seed)
     source = dict(file=path.name, sha256=hashlib.sha256(path.read_bytes()).hexdigest(), unit=args.mesh_unit)
     template, clump, quality = build_clump_template(
-        mesh, params, density=args.density, mass_from=args.mass_from, name=path.stem, source=source)
+        mesh, params, density=args.density, mass_from=args.mass_from, name=path.stem, source=source,
+        quality_options=None if args.quality_pitch_mm is None else dict(pitch=args.quality_pitch_mm * 1e-3))
     meta = dict(template.metadata, generator="beetdem clump")
     csv_path, json_path = save_template(args.out, template, meta)
     if args.plot:
@@ -69,8 +76,8 @@ def run(args) -> int:
     return 0
 
 
-def plot_clump(mesh, centres, radii, path) -> None:
-    """Mesh (left) and clump (right), same axes, saved to ``path``."""
+def _matplotlib():
+    """(pyplot, Poly3DCollection), or a UserError if matplotlib is missing."""
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -78,7 +85,14 @@ def plot_clump(mesh, centres, radii, path) -> None:
         from mpl_toolkits.mplot3d.art3d import Poly3DCollection
     except ImportError:
         raise UserError("--plot needs matplotlib: pip install 'beetdem[plot]'") from None
+    return plt, Poly3DCollection
+
+
+def plot_clump(mesh, centres, radii, path) -> None:
+    """Mesh (left) and clump (right), same axes, saved to ``path``."""
     import numpy as np
+
+    plt, Poly3DCollection = _matplotlib()
 
     fig = plt.figure(figsize=(10, 5))
     lo = np.minimum(mesh.bounds[0], (centres - radii[:, None]).min(axis=0)) * 1e3

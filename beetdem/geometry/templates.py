@@ -49,6 +49,10 @@ def build_clump_template(mesh, params: ClumpParameters, density: float = BEET.de
                          mass_from: str = "mesh", material: str = "beet", name: str = "",
                          source: dict | None = None, quality_options: dict | None = None):
     """Clump a mesh and wrap it as a template: returns (template, clump, quality)."""
+    if not (np.isfinite(density) and density > 0):
+        raise ValueError(f"density must be > 0 kg/m^3, got {density}")
+    if mass_from not in ("mesh", "union"):
+        raise ValueError(f"mass_from must be 'mesh' or 'union', got {mass_from!r}")
     clump = fill_spheres(mesh, params)
     quality = clump_quality(clump.mesh, clump.centres, clump.radii, density,
                             seed=params.seed, **(quality_options or {}))

@@ -2,6 +2,7 @@
 
 import importlib.util
 import json
+import sys
 
 import numpy as np
 import pytest
@@ -30,7 +31,7 @@ def test_beet_writes_the_representative_mesh(tmp_path, capsys):
 def test_clump_prints_the_quality_table_and_writes_csv_and_sidecar(small_beet, tmp_path, capsys):
     out = tmp_path / "beet.csv"
     code = main(["clump", str(small_beet), "--spheres", "6", "--rmin-mm", "15", "--rmax-mm", "45",
-                 "--pitch-mm", "5", "--out", str(out)])
+                 "--pitch-mm", "5", "--quality-pitch-mm", "3", "--out", str(out)])
     text = capsys.readouterr().out
     assert code == 0
     assert "union / mesh volume [%]" in text and "mesh -> clump surface mean / max [mm]" in text
@@ -43,7 +44,7 @@ def test_clump_prints_the_quality_table_and_writes_csv_and_sidecar(small_beet, t
 def test_clump_json_output_is_machine_readable(small_beet, tmp_path, capsys):
     out = tmp_path / "b.csv"
     assert main(["clump", str(small_beet), "--spheres", "3", "--rmin-mm", "15", "--rmax-mm", "45",
-                 "--pitch-mm", "6", "--out", str(out), "--json"]) == 0
+                 "--pitch-mm", "6", "--quality-pitch-mm", "4", "--out", str(out), "--json"]) == 0
     report = json.loads(capsys.readouterr().out)
     assert report["quality"]["n_spheres"] == 3
 
@@ -52,7 +53,7 @@ def test_clump_json_output_is_machine_readable(small_beet, tmp_path, capsys):
 def test_clump_plot_saves_a_picture(small_beet, tmp_path):
     png = tmp_path / "beet.png"
     assert main(["clump", str(small_beet), "--spheres", "3", "--rmin-mm", "15", "--rmax-mm", "45",
-                 "--pitch-mm", "6", "--out", str(tmp_path / "b.csv"), "--plot", str(png)]) == 0
+                 "--pitch-mm", "6", "--quality-pitch-mm", "4", "--out", str(tmp_path / "b.csv"), "--plot", str(png)]) == 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -70,3 +71,10 @@ def test_bad_clump_options_exit_2_with_one_line(small_beet, tmp_path, capsys, ar
 def test_missing_mesh_file_exits_2(tmp_path, capsys):
     assert main(["clump", str(tmp_path / "none.stl"), "--out", str(tmp_path / "x.csv")]) == 2
     assert "not found" in capsys.readouterr().err
+
+
+def test_plot_without_matplotlib_is_a_clear_error(small_beet, tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "matplotlib", None)       # makes `import matplotlib` fail
+    code = main(["clump", str(small_beet), "--out", str(tmp_path / "x.csv"), "--plot", str(tmp_path / "x.png")])
+    assert code == 2 and "needs matplotlib" in capsys.readouterr().err
+    assert not (tmp_path / "x.csv").exists()
