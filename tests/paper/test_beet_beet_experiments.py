@@ -1,0 +1,133 @@
+"""The beet–beet experiments' building blocks: fill, cylinder, phases, path, iso-response, CLI input."""
+
+import numpy as np
+import pytest
+
+from beetdem.calibrate import beet_beet as bb
+from beetdem.cli import main
+from beetdem.experiments.packing import fill_cylinder, min_clearance
+from beetdem.experiments.phases import Phase
+from beetdem.experiments.repose import (ReposeParams, build_scene, cylinder_mesh, repose_params,
+                                        repose_phases, with_beet_beet)
+from beetdem.experiments.unloading import unloading_params, unloading_phases
+from beetdem.geometry import representative_beet_template
+from beetdem.stats import fit_quadratic_surface, central_composite
+
+pytestmark = pytest.mark.paper
+
+
+def test_fill_is_seeded_inside_the_cylinder_and_without_overlap():
+    t = representative_beet_template()
+    a = fill_cylinder(t, 30, 0.25, seed=7)
+    b = fill_cylinder(t, 30, 0.25, seed=7)
+    c = fill_cylinder(t, 30, 0.25, seed=8)
+    assert np.array_equal(a.elements, b.elements)
+    assert not np.array_equal(a.elements, c.elements)
+    assert min_clearance(a, t.n_elements) >= 2e-3 - 1e-12
+    e = a.elements
+    assert np.all(np.hypot(e[:, 0], e[:, 1]) + e[:, 3] <= 0.25 - 2e-3 + 1e-12)
+    assert np.all(e[:, 2] - e[:, 3] >= 2e-3 - 1e-12)
+    assert np.allclose(np.linalg.norm(a.orientations, axis=1), 1.0)
+
+
+def test_fill_orientations_are_spread_over_all_directions():
+    a = fill_cylinder(representative_beet_template(), 60, 0.3, seed=1)
+    w = a.orientations
+    # the body x axis in the world frame: uniform orientations give a mean near 0
+    x_axis = np.column_stack([1 - 2 * (w[:, 2] ** 2 + w[:, 3] ** 2), 2 * (w[:, 1] * w[:, 2] + w[:, 0] * w[:, 3]),
+                              2 * (w[:, 1] * w[:, 3] - w[:, 0] * w[:, 2])])
+    assert np.linalg.norm(x_axis.mean(axis=0)) < 0.35
+
+
+def test_fill_refuses_a_cylinder_narrower_than_a_beet():
+    with pytest.raises(ValueError, match="bounding radius"):
+        fill_cylinder(representative_beet_template(), 5, 0.05, seed=0)
+
+
+def test_cylinder_mesh_has_the_inscribed_radius_and_height():
+    m = cylinder_mesh(0.3, 1.2, 12)
+    v, f = m.vertices, m.faces
+    mid = v[f].mean(axis=1)
+    # face centres of the prism's side lie at the apothem r cos(pi/n)/cos(pi/n) ... = 0.3 in the middle of each face
+    centres = 0.5 * (v[f[:, 0]] + v[f[:, 1]])
+    assert np.allclose(np.hypot(centres[:12, 0], centres[:12, 1]), 0.3)
+    assert v[:, 2].min() == 0.0 and v[:, 2].max() == 1.2
+    assert len(f) == 24 and np.all(np.isfinite(mid))
+
+
+def test_scene_has_floor_cylinder_and_the_given_beet_beet_parameters():
+    p = with_beet_beet(repose_params("quick", n_beets=12, cylinder_radius=0.25), 0.5, 0.7, 0.07, seed=3)
+    scene, cyl, fill = build_scene(p)
+    assert len(scene.bodies) == 12 and len(scene.walls) == 2 and cyl == 1
+    inter = scene.interactions[("beet", "beet")]
+    assert (inter.restitution, inter.static_friction, inter.rolling_friction) == (0.5, 0.7, 0.07)
+    assert scene.walls[cyl].vertices[:, 2].max() >= fill.top
+
+
+def test_phases_are_declared_with_their_stop_rules():
+    p = repose_params()
+    names = [ph.name for ph in repose_phases(p, 4.0)]
+    assert names == ["fill-settle", "lift", "pile-settle"]
+    fill, lift, pile = repose_phases(p, 4.0)
+    assert fill.ke_per_body == pile.ke_per_body == p.ke_per_beet
+    assert lift.ke_per_body is None and lift.max_duration == 4.0 and "lower edge" in lift.rule
+    assert [ph.name for ph in unloading_phases(unloading_params())] == ["fill-settle", "release", "pile-settle"]
+
+
+def test_bad_parameters_are_refused_with_their_value():
+    with pytest.raises(ValueError, match="n_beets"):
+        ReposeParams(n_beets=3)
+    with pytest.raises(ValueError, match="lift_speed"):
+        ReposeParams(lift_speed=0.0)
+    with pytest.raises(ValueError, match="fidelity"):
+        repose_params("medium")
+    with pytest.raises(ValueError, match="min_duration"):
+        Phase("x", 2.0, 1.0)
+
+
+def test_quick_fidelity_is_fewer_beets_in_a_narrower_cylinder():
+    q, f = repose_params("quick"), repose_params("full")
+    assert q.n_beets < f.n_beets and q.cylinder_radius < f.cylinder_radius
+    assert (q.lift_speed, q.ke_per_beet, q.azimuths, q.dt_fraction) == (f.lift_speed, f.ke_per_beet,
+                                                                        f.azimuths, f.dt_fraction)
+
+
+def test_path_is_the_papers_table5_and_extends_by_the_same_step():
+    path = bb.paper_path()
+    assert list(path.group) == list("abcdefg")
+    up = bb.extend_path(bb.extend_path(path, "high"), "high")
+    assert list(up.group[-2:]) == ["g+1", "g+2"]
+    assert np.allclose(up.iloc[-1][list(bb.FACTORS)].astype(float), [0.80, 1.00, 0.13])
+    down = bb.extend_path(path, "low")
+    assert down.group.iloc[0] == "a-1"
+    assert np.allclose(down.iloc[0][list(bb.FACTORS)].astype(float), [0.35, 0.55, 0.04])
+
+
+def test_path_extension_refuses_a_restitution_above_one():
+    path = bb.paper_path()
+    for _ in range(6):  # g+6 has e = 1.00
+        path = bb.extend_path(path, "high")
+    assert path.restitution.iloc[-1] == pytest.approx(1.0)
+    with pytest.raises(ValueError, match="restitution"):
+        bb.extend_path(path, "high")
+
+
+def test_iso_response_point_is_on_the_level_set_and_nearest_the_centre():
+    coded = central_composite(3, 6)
+    theta = 30.0 + 2.0 * coded[:, 0] + 3.0 * coded[:, 1] + 1.0 * coded[:, 2]  # plane: nearest point known
+    surf = fit_quadratic_surface(coded, theta, ("A", "B", "C"))
+    pts, z = bb.iso_response(surf, 31.41)
+    g = np.array([2.0, 3.0, 1.0])
+    assert abs(surf.predict(z) - 31.41) < 1e-6
+    assert np.allclose(z, g * 1.41 / (g @ g), atol=1e-4)
+    assert len(pts) > 0 and np.all(np.abs(surf.predict(pts) - 31.41) < 0.1)
+
+
+def test_measured_angles_come_from_reference_paper():
+    assert bb.measured_angles() == (31.41, 31.76)
+
+
+def test_pile_cli_refuses_bad_replicates(capsys):
+    assert main(["pile", "lift", "--replicates", "0"]) == 2
+    assert "--replicates" in capsys.readouterr().err
+    assert main(["pile", "unload", "--lift-speed-mm-s", "100"]) == 2
