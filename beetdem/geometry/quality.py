@@ -11,8 +11,10 @@ All figures are computed in the mesh's canonical body frame:
   points, the centroids of each face split into k² equal sub-triangles, weighted
   by their areas (a midpoint rule for the area-weighted mean; deterministic and
   independent of the mesh's pose): distance to the union's surface (exact,
-  min_i |p − c_i| − r_i, for points outside the union; nearest point of a dense
-  sampling of the union's exposed surface for points inside); and up to
+  min_i |p − c_i| − r_i, for points outside the union; for points inside, the
+  smaller of the nearest point of a dense sampling of the union's exposed
+  surface and the exact distance to every sphere whose radial projection of the
+  point is exposed); and up to
   ``n_surface`` points of the union's exposed surface: exact distance to the
   mesh (:func:`distance_to_mesh`);
 * shape — extents of the union along the mesh's principal axes, its sphericity
@@ -109,9 +111,20 @@ def distance_to_union(points, centres, radii, surface_points) -> np.ndarray:
     d = np.linalg.norm(points[:, None, :] - centres[None], axis=2) - radii[None]
     signed = d.min(axis=1)
     out = np.abs(signed)
-    inside = signed < 0
-    if inside.any():
-        out[inside] = cKDTree(surface_points).query(points[inside])[0]
+    inside = np.flatnonzero(signed < 0)
+    if inside.size:
+        # an upper bound from the sampled surface, improved by every sphere whose
+        # radial projection of p is exposed (then |d_i| is exact for that patch)
+        best = cKDTree(surface_points).query(points[inside])[0]
+        for i, (c, r) in enumerate(zip(centres, radii)):
+            v = points[inside] - c
+            norm = np.maximum(np.linalg.norm(v, axis=1), 1e-300)
+            proj = c + v * (r / norm)[:, None]
+            others = np.delete(np.arange(len(radii)), i)
+            exposed = np.all(np.linalg.norm(proj[:, None, :] - centres[others][None], axis=2)
+                             >= radii[others][None], axis=1)
+            best = np.where(exposed, np.minimum(best, np.abs(d[inside, i])), best)
+        out[inside] = best
     return out
 
 

@@ -72,3 +72,12 @@ def test_distance_to_mesh_is_the_brute_force_minimum_over_all_faces():
     brute = np.array([np.min(np.linalg.norm(trimesh.triangles.closest_point(tri, np.repeat(p[None], len(tri), 0))
                                             - p, axis=1)) for p in pts])
     assert distance_to_mesh(mesh, pts) == pytest.approx(brute, abs=1e-15)
+
+
+def test_distance_to_union_inside_one_sphere_is_its_depth():
+    """Inside a lone sphere the distance to the union's surface is r − |p − c| exactly."""
+    from beetdem.geometry.quality import distance_to_union
+    c, r = np.array([[0.0, 0.0, 0.0], [0.5, 0.0, 0.0]]), np.array([0.05, 0.02])
+    surf, _ = union_surface(c, r, n_points=2000)
+    p = np.random.default_rng(1).uniform(-0.02, 0.02, size=(100, 3))
+    assert distance_to_union(p, c, r, surf) == pytest.approx(0.05 - np.linalg.norm(p, axis=1), abs=1e-15)
