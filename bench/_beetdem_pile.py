@@ -123,7 +123,18 @@ PROBE_STEPS = 100
 def run_pile(xyzr: np.ndarray, n_steps: int, threads: int, runs: int = 1,
              settle_steps: int = DEFAULT_SETTLE_STEPS,
              budget_s: float | None = None) -> tuple[dict, np.ndarray]:
-    """Build, warm up, settle briefly, then time ``runs`` × ``n_steps`` steps.
+    """:func:`time_scene` on the deck's scene built from ``xyzr`` (dt and skin of the deck)."""
+    t0 = time.perf_counter()
+    scene = pile_scene(xyzr)
+    return time_scene(scene, n_steps, threads, runs, settle_steps, budget_s,
+                      scene_s=time.perf_counter() - t0, dt=DT, skin=SKIN)
+
+
+def time_scene(scene, n_steps: int, threads: int, runs: int = 1,
+               settle_steps: int = DEFAULT_SETTLE_STEPS, budget_s: float | None = None,
+               scene_s: float = 0.0, dt: float = DT, skin: float | None = SKIN
+               ) -> tuple[dict, np.ndarray]:
+    """Build a Simulation of ``scene``, warm up, settle briefly, then time ``runs`` × ``n_steps``.
 
     Returns (record, final body positions).  The record's ``first_step_s`` is
     the wall time of the very first ``advance(1)`` in this process (Numba
@@ -139,9 +150,8 @@ def run_pile(xyzr: np.ndarray, n_steps: int, threads: int, runs: int = 1,
     if settle_steps < PROBE_STEPS:
         raise ValueError(f"settle_steps must be >= {PROBE_STEPS}, got {settle_steps}")
     t0 = time.perf_counter()
-    scene = pile_scene(xyzr)
-    sim = Simulation(scene, dt=DT, skin=SKIN, threads=threads)
-    setup = time.perf_counter() - t0
+    sim = Simulation(scene, dt=dt, skin=skin, threads=threads)
+    setup = scene_s + time.perf_counter() - t0
     t0 = time.perf_counter()
     sim.advance(1)
     first = time.perf_counter() - t0
@@ -159,7 +169,7 @@ def run_pile(xyzr: np.ndarray, n_steps: int, threads: int, runs: int = 1,
                          f"take ~{projected:.0f} s > budget {budget_s:.0f} s")
     timed = timed_runs(sim, n_steps, runs)
     rates = sorted(r["element_steps_per_s"] for r in timed)
-    record = {"threads": threads, "elements": n_elem, "setup_s": setup,
+    record = {"threads": threads, "bodies": len(sim.mass), "elements": n_elem, "setup_s": setup,
               "first_step_s": first, "settle_steps": settle_steps, "settle_wall_s": t2 - t0,
               "probe_element_steps_per_s": probe_rate,
               "runs": timed, "median_element_steps_per_s": rates[len(rates) // 2],

@@ -201,3 +201,32 @@ def test_clump_fill_has_no_overlap_and_stays_inside_the_cylinder(seed, n):
 def test_clump_fill_refuses_a_cylinder_narrower_than_the_clump():
     with pytest.raises(ValueError, match="bounding radius"):
         cf.fill_cylinder(ct.stand_in(), 3, 0.1, seed=0)
+
+
+def test_yade_and_beetdem_sides_use_the_same_time_step():
+    import _yade_law as yl
+
+    assert yl.time_step() == pytest.approx(bp.DT, rel=1e-12)
+
+
+def test_clump_scene_places_each_template_element_rigidly(tmp_path):
+    import clump_benchmark as cb
+    from beetdem.engine.simulation import Simulation
+    from beetdem.geometry import representative_beet_template
+
+    t = representative_beet_template()
+    fill = cf.fill_cylinder(cb.template_array(t), 3, 0.4, seed=3)
+    sim = Simulation(cb.clump_scene(t, fill.centres, fill.quats), dt=bp.DT, threads=1)
+    np.testing.assert_allclose(sim.elem_pos, fill.spheres[:, :3], atol=1e-12)
+    np.testing.assert_array_equal(sim.elem_radius, fill.spheres[:, 3])
+    assert [w.material for w in sim.scene.walls] == ["steel"]
+
+
+def test_yade_sphere_file_must_hold_whole_clumps(tmp_path):
+    import yade_clump_pile as ycp
+
+    path = tmp_path / "s.txt"
+    path.write_text("# x y z r\n" + "0 0 0.1 0.02\n" * 15)
+    with pytest.raises(ValueError, match="not a multiple of --clump-size 14"):
+        ycp.read_spheres(str(path), 14)
+    assert len(ycp.read_spheres(str(path), 5)) == 15

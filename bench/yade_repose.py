@@ -67,43 +67,9 @@ if IN_YADE:  # an ImportError below is a real error, not "run me under yade"
                               Law2_ScGeom_MindlinPhys_Mindlin, TranslationEngine,
                               NewtonIntegrator, FrictMat, MatchMaker)
 
-# Table 1 and the paper's calibrated interactions (section 3; beet–beet 3.4.5).
-BEET = dict(G=3.0e6, nu=0.4, rho=1100.0)
-STEEL = dict(G=7.7e10, nu=0.3, rho=7850.0)
-BEET_BEET = dict(e=0.534, mu_s=0.728, mu_r=0.080)
-BEET_STEEL = dict(e=0.508, mu_s=0.757, mu_r=0.099)
-GRAVITY = 9.81
-R_MIN_FOR_DT = 0.020   # [m] smallest element radius of the paper's clump
-
-DEVIATIONS = [
-    "rolling: Yade's Mindlin moment law is an elastic-plastic spring (kr = krot, cap eta*Rmean*|Fn|), "
-    "not EDEM type A constant torque; krot is one constant for every contact (set from a representative "
-    "contact, see krot_N_m_per_rad)",
-    "rolling: eta is a single scalar for all pairs, so beet-steel uses the beet-beet mu_r = 0.08 instead of 0.099",
-    "walls: Yade's Ip2 uses R* = r/2 for a sphere-facet/wall contact (the sphere's radius for both partners), "
-    "not R* = r as for a plane; the wall contact is ~29 % softer than in EDEM",
-    "damping: restitution -> damping ratio by Thornton et al. (2013) with the total normal force clipped at "
-    "zero; m* is formed from the member spheres' own masses (Yade keeps them on clump members), not the clumps'",
-]
-
-
-def rayleigh_time(radius: float, rho: float, G: float, nu: float) -> float:
-    """T_R = π R sqrt(ρ/G) / (0.1631 ν + 0.8766) [s] (EDEM's Rayleigh time)."""
-    return math.pi * radius * math.sqrt(rho / G) / (0.1631 * nu + 0.8766)
-
-
-def representative_krot(mu_r: float, radius: float, load: float) -> float:
-    """Rolling stiffness kr = 2.25·kn·μr²·R*² (Ai et al. 2011; LIGGGHTS epsd) [N·m/rad].
-
-    Evaluated for two element spheres of ``radius`` [m] (R* = radius/2) pressed by
-    ``load`` [N]: Hertz δ = (F / (4/3·E*·√R*))^{2/3}, tangent kn = 2·E*·√(R*·δ).
-    """
-    E = 2 * BEET["G"] * (1 + BEET["nu"])
-    e_star = E / (2 * (1 - BEET["nu"] ** 2))
-    r_star = radius / 2
-    delta = (load / (4.0 / 3.0 * e_star * math.sqrt(r_star))) ** (2.0 / 3.0)
-    kn = 2 * e_star * math.sqrt(r_star * delta)
-    return 2.25 * kn * mu_r ** 2 * r_star ** 2
+from _yade_law import (BEET, BEET_BEET, BEET_STEEL, DEVIATIONS, GRAVITY,  # noqa: E402,F401
+                       R_MIN_FOR_DT, STEEL, interaction_loop, materials, rayleigh_time,
+                       representative_krot)
 
 
 def parse_args(argv):
@@ -142,11 +108,8 @@ def parse_args(argv):
 def build_scene(args, template, fill, krot):
     """Materials, base, cylinder, clumps and engines; returns (cylinder ids, clump ids)."""
     O.reset()
-    E = lambda m: 2 * m["G"] * (1 + m["nu"])  # noqa: E731
-    beet = O.materials.append(FrictMat(young=E(BEET), poisson=BEET["nu"], density=BEET["rho"],
-                                       frictionAngle=math.atan(BEET_BEET["mu_s"]), label="beet"))
-    steel = O.materials.append(FrictMat(young=E(STEEL), poisson=STEEL["nu"], density=STEEL["rho"],
-                                        frictionAngle=math.atan(BEET_STEEL["mu_s"]), label="steel"))
+    import yade.wrapper as w
+    beet, steel = materials(O, FrictMat)
     O.bodies.append(utils.wall(0.0, axis=2, sense=1, material=steel))
     radius = args.cyl_diameter / 2
     height = max(args.cyl_height, fill.top + 0.05)
@@ -160,17 +123,10 @@ def build_scene(args, template, fill, krot):
         members = [utils.sphere(tuple(s[:3]), s[3], material=beet) for s in fill.spheres[i * k:(i + 1) * k]]
         cid, _ = O.bodies.appendClumped(members, discretization=30)  # union mass on a grid: within ~0.2 % of union_volume()
         clump_ids.append(cid)
-    pair = lambda bb, bs: MatchMaker(matches=((beet, beet, bb), (beet, steel, bs), (steel, steel, bs)))  # noqa: E731
     O.engines = [
         ForceResetter(),
         InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Facet_Aabb(), Bo1_Wall_Aabb()]),
-        InteractionLoop(
-            [Ig2_Sphere_Sphere_ScGeom(), Ig2_Facet_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom()],
-            [Ip2_FrictMat_FrictMat_MindlinPhys(
-                en=pair(BEET_BEET["e"], BEET_STEEL["e"]),
-                frictAngle=pair(math.atan(BEET_BEET["mu_s"]), math.atan(BEET_STEEL["mu_s"])),
-                eta=BEET_BEET["mu_r"], krot=krot, ktwist=0.0)],
-            [Law2_ScGeom_MindlinPhys_Mindlin(includeMoment=True)]),
+        interaction_loop(w, beet, steel, krot),
         TranslationEngine(ids=list(cyl_ids), translationAxis=(0, 0, 1), velocity=0.0,
                           dead=True, label="lift"),
         NewtonIntegrator(damping=0.0, gravity=(0, 0, -GRAVITY), label="newton"),
