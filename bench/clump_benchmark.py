@@ -152,6 +152,8 @@ def main(argv=None) -> int:
                    help=f"untimed steps before timing, both codes ({bp.DEFAULT_SETTLE_STEPS})")
     p.add_argument("--budget", type=float, default=240.0,
                    help="skip a beetdem thread count whose probe projects beyond this [s] (240)")
+    p.add_argument("--threading-layer", choices=("default", "tbb", "omp", "workqueue"),
+                   default="default", help="NUMBA_THREADING_LAYER for beetdem (default: Numba's choice)")
     p.add_argument("--no-bracket", dest="bracket", action="store_false")
     p.add_argument("--workdir", default=None)
     p.add_argument("--reuse-settled", action="store_true")
@@ -159,6 +161,8 @@ def main(argv=None) -> int:
     p.add_argument("--no-json", action="store_true")
     a = p.parse_args(argv)
     threads_list = [int(t) for t in a.threads.split(",")]
+    if a.threading_layer != "default":   # read when numba is first imported (below)
+        os.environ["NUMBA_THREADING_LAYER"] = a.threading_layer
     if min([a.clumps, a.steps, a.runs, a.yade_threads] + threads_list) <= 0 or a.fill_radius <= 0:
         p.error("--clumps, --steps, --runs, --threads, --yade-threads and --fill-radius must be positive")
     from beetdem.geometry import representative_beet_template
@@ -213,6 +217,12 @@ def main(argv=None) -> int:
     ref = statistics.median(yade_rates) if yade_rates else None
     record["yade_reference_sphere_steps_per_s"] = ref
     record["ratios"] = {t: r["median_element_steps_per_s"] / ref for t, r in ok.items()} if ref else {}
+    import numba
+
+    try:
+        record["numba_threading_layer"] = numba.threading_layer()
+    except ValueError:
+        record["numba_threading_layer"] = None
     record["finished_utc"] = utc_now().isoformat()
 
     print(f"\n{'code':<24} {'Msteps/s':>9} {'contacts':>8} {'wall c.':>8}  {'beetdem/Yade':>12}  runs")
@@ -237,7 +247,8 @@ def main(argv=None) -> int:
     if same is not None:
         print(f"beetdem positions after the timed steps bitwise identical on {'/'.join(ok)} threads: "
               f"{'yes' if same else 'NO'}")
-    print(f"load average {record['loadavg_before'][0]:.2f} before, {record['loadavg_after'][0]:.2f} after")
+    print(f"load average {record['loadavg_before'][0]:.2f} before, {record['loadavg_after'][0]:.2f} after; "
+          f"Numba threading layer {record['numba_threading_layer']}")
     if not a.no_json:
         path = a.out or result_path("clumps", started)
         with open(path, "w", encoding="utf-8") as fh:
@@ -246,5 +257,15 @@ def main(argv=None) -> int:
     return 0
 
 
+def _exit(code: int) -> None:
+    """Flush and leave without interpreter finalisation: once (2026-12-13, load
+    average ~7) a finished run's process sat in a sched_yield loop for minutes
+    after main() returned, with a Numba (TBB) worker thread still running; the
+    results were already written, so nothing is lost by skipping the clean-up."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    _exit(main())

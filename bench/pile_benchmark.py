@@ -201,6 +201,16 @@ def time_liggghts(binary: str, workdir: str, n: int, np_procs: int) -> dict:
 # --------------------------------------------------------------------------
 # driver
 # --------------------------------------------------------------------------
+def _threading_layer() -> str | None:
+    """The threading layer Numba chose (None if no parallel kernel ran)."""
+    import numba
+
+    try:
+        return numba.threading_layer()
+    except ValueError:
+        return None
+
+
 def _mega(x: float | None) -> str:
     return "—" if x is None else f"{x / 1e6:.3f}"
 
@@ -278,6 +288,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--budget", type=float, default=240.0,
                    help="skip a beetdem thread count whose probe projects its timed runs beyond "
                         "this many seconds (default 240; the host is shared)")
+    p.add_argument("--threading-layer", choices=("default", "tbb", "omp", "workqueue"),
+                   default="default", help="NUMBA_THREADING_LAYER for beetdem (default: Numba's choice)")
     p.add_argument("--no-bracket", dest="bracket", action="store_false",
                    help="time LIGGGHTS only before beetdem (default: before and after)")
     p.add_argument("--no-compile-check", dest="compile_check", action="store_false",
@@ -299,6 +311,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
+    if args.threading_layer != "default":   # read when numba is first imported (lazily, below)
+        os.environ["NUMBA_THREADING_LAYER"] = args.threading_layer
     started = utc_now()
     binary = lg.find_liggghts()
     workdir = args.workdir or tempfile.mkdtemp(prefix="beetdem-pile-")
@@ -359,9 +373,11 @@ def main(argv: list[str] | None = None) -> int:
             record["beetdem_compile"] = bp.measure_compile(record["cases"][0]["settle"]["settled_txt"])
         except Exception as exc:  # reported, not fatal
             record["beetdem_compile"] = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
+    record["numba_threading_layer"] = _threading_layer()
     record["finished_utc"] = utc_now().isoformat()
     record["machine_loadavg_at_end"] = list(os.getloadavg())
     print_table(record["cases"])
+    print(f"Numba threading layer: {record['numba_threading_layer']}")
     comp = record.get("beetdem_compile", {}).get("empty_cache")
     if comp:
         print(f"beetdem Numba compile (empty cache, one process): {comp['construct_s'] + comp['first_advance_s']:.1f} s "
@@ -375,5 +391,15 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def _exit(code: int) -> None:
+    """Flush and leave without interpreter finalisation: once (2026-12-13, load
+    average ~7) a finished run's process sat in a sched_yield loop for minutes
+    after main() returned, with a Numba (TBB) worker thread still running; the
+    results were already written, so nothing is lost by skipping the clean-up."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    _exit(main())
