@@ -70,7 +70,6 @@ def code_version() -> str:
     files = sorted([*root.glob("engine/*.py"), root / "materials.py", root / "bodies.py"])
     files += [root / "experiments" / f for f in ("repose.py", "unloading.py", "packing.py", "phases.py")]
     files += [root / "measure" / f for f in ("repose.py", "silhouette.py", "profile.py")]
-    files += [root / "geometry" / f for f in ("templates.py", "template_io.py")]
     h = hashlib.sha256()
     for f in files:
         h.update(f.name.encode())
@@ -93,13 +92,14 @@ class AngleRun:
     flank_angles_deg: tuple
     wall_seconds: float
     phases: tuple
+    retained_beets: int = 0
 
 
 def _angle_run(result) -> AngleRun:
     return AngleRun(result.angle_deg, result.std_deg, tuple(result.flank_angles_deg),
                     result.wall_seconds,
                     tuple((p.name, p.reason, p.sim_time, p.steps, p.wall_seconds, p.ke_per_body_end)
-                          for p in result.phases))
+                          for p in result.phases), result.retained_beets)
 
 
 def repose_run(params: ReposeParams) -> AngleRun:
@@ -168,6 +168,7 @@ def steepest_ascent(base: ReposeParams, run, measured: float):
     table = path.copy()
     table["simulated_angle_deg"] = [results[g].angle_deg for g in path.group]
     table["simulated_std_deg"] = [results[g].std_deg for g in path.group]
+    table["retained_beets"] = [results[g].retained_beets for g in path.group]
     table["measured_angle_deg"] = measured
     table["relative_error_pct"] = err
     table["seed"] = [SEEDS["path"] + _group_index(g) for g in path.group]
@@ -202,6 +203,7 @@ def ccd_table(base, levels, run, measured: float) -> pd.DataFrame:
     t["seed"] = [p.seed for p in plist]
     t["simulated_angle_deg"] = [r.angle_deg for r in res]
     t["simulated_std_deg"] = [r.std_deg for r in res]
+    t["retained_beets"] = [r.retained_beets for r in res]
     t["relative_error_Y_pct"] = relative_error_pct(t.simulated_angle_deg.to_numpy(), measured)
     return t
 
@@ -315,7 +317,8 @@ def _opt_rows(name, x, z, surf_y, surf_t, plist, res) -> pd.DataFrame:
     return pd.DataFrame([dict(set=name, run=k + 1, seed=p.seed, restitution=x[0], static_friction=x[1],
                               rolling_friction=x[2], A_coded=z[0], B_coded=z[1], C_coded=z[2],
                               predicted_Y_pct=surf_y.predict(z), predicted_angle_deg=surf_t.predict(z),
-                              simulated_angle_deg=r.angle_deg, simulated_std_deg=r.std_deg)
+                              simulated_angle_deg=r.angle_deg, simulated_std_deg=r.std_deg,
+                              retained_beets=r.retained_beets)
                          for k, (p, r) in enumerate(zip(plist, res))])
 
 

@@ -16,7 +16,9 @@ randomly placed and oriented copies of the representative 14-sphere beet clump
    beet is below ``ke_per_beet`` (at least ``pile_min_duration``, at most
    ``pile_max_duration``).
 
-The angle is then measured on the element spheres as the paper measures it on
+Beets still held in the lifted cylinder at the end (an arch against the wall:
+:func:`retained_bodies`) are counted (``retained_beets``) and left out of the
+measurement.  The angle is then measured on the element spheres as the paper measures it on
 photographs (section 3.4.1): silhouettes in ``azimuths`` directions, upper
 boundary, flank fits, mean ± std (:func:`beetdem.measure.angle_of_repose_from_spheres`;
 detached roots are not part of the main pile and are ignored there).
@@ -57,7 +59,7 @@ class ReposeParams:
     beet_beet: Interaction = BEET_BEET
     beet_steel: Interaction = BEET_STEEL
     n_beets: int = 250
-    cylinder_radius: float = 0.35        # [m] inner radius
+    cylinder_radius: float = 0.45        # [m] inner radius
     lift_speed: float = 0.20             # [m/s]
     lift_clearance: float = 0.05         # [m] lower edge above the bed's top at the end of the lift
     seed: int = 0
@@ -88,12 +90,12 @@ class ReposeParams:
         return d
 
 
-QUICK = dict(n_beets=120, cylinder_radius=0.30)
-"""Quick fidelity: about half the beets (120 instead of 250) in a narrower cylinder
-(0.30 m instead of 0.35 m inner radius); same lift speed, rest threshold, time step
-and measurement.  About 20 s of one core instead of about 55 s; the pile is lower
-(about 0.35 m instead of 0.5 m) and its angle noisier (flank std about 4.5°
-instead of 2.7° in one run each at the paper's parameters)."""
+QUICK = dict(n_beets=150, cylinder_radius=0.40)
+"""Quick fidelity: about half the beets (150 instead of 250) in a narrower cylinder
+(0.40 m instead of 0.45 m inner radius, both at least 5 beet diameters across so
+that high-friction beets do not arch in it); same lift speed, rest threshold,
+time step and measurement.  About half the cost of a full run; the pile is lower
+and its angle noisier (NOTES.md, "Beet–beet experiments")."""
 
 
 def repose_params(fidelity: str = "full", **overrides) -> ReposeParams:
@@ -126,12 +128,14 @@ class ReposeResult:
     dt: float
     element_positions: np.ndarray = field(repr=False, compare=False)
     element_radii: np.ndarray = field(repr=False, compare=False)
+    retained_beets: int = 0
+    """Beets still held in the lifted cylinder at the end (excluded from the measurement)."""
 
     def summary(self) -> dict:
         """JSON-serialisable summary (no arrays of positions)."""
         return dict(angle_deg=self.angle_deg, std_deg=self.std_deg,
                     flank_angles_deg=list(self.flank_angles_deg), n_beets=self.n_beets,
-                    wall_seconds=self.wall_seconds, dt=self.dt,
+                    wall_seconds=self.wall_seconds, dt=self.dt, retained_beets=self.retained_beets,
                     phases=[p.as_dict() for p in self.phases])
 
 
@@ -243,9 +247,25 @@ def run_repose(params: ReposeParams, progress: bool = False) -> ReposeResult:
             print(f"  {r.name}: {r.reason}, {r.sim_time:.2f} s simulated, {r.wall_seconds:.1f} s wall, "
                   f"KE/beet {r.ke_per_body_end:.2e} J")
     centres, radii = sim.elem_pos.copy(), sim.elem_radius.copy()
-    angle = angle_of_repose_from_spheres(centres, radii, floor_z=0.0, azimuths=params.azimuths)
+    edge = params.lift_speed * (sim.time - t_lift if rec.reason == "rule" else lift_duration)
+    edge = min(edge, params.lift_speed * lift_duration)
+    held = retained_bodies(sim, edge)
+    free = ~np.isin(sim.elem_body, np.flatnonzero(held))
+    angle = angle_of_repose_from_spheres(centres[free], radii[free], floor_z=0.0, azimuths=params.azimuths)
     return ReposeResult(angle_deg=angle.mean_deg, std_deg=angle.std_deg,
                         flank_angles_deg=tuple(float(a) for a in angle.flank_angles_deg),
                         phases=tuple(records), n_beets=params.n_beets,
                         wall_seconds=_time.perf_counter() - start, dt=sim.dt,
-                        element_positions=centres, element_radii=radii)
+                        element_positions=centres, element_radii=radii,
+                        retained_beets=int(held.sum()))
+
+
+def retained_bodies(sim: Simulation, lower_edge: float) -> np.ndarray:
+    """(nb,) bool: beets wholly above the lifted cylinder's lower edge [m] and within its
+    radius — held in the cylinder by an arch (wall friction), not part of the pile."""
+    low = sim.elem_pos[:, 2] - sim.elem_radius
+    body_low = np.full(len(sim.pos), np.inf)
+    np.minimum.at(body_low, sim.elem_body, low)
+    r_axis = np.hypot(sim.pos[:, 0], sim.pos[:, 1])
+    radius = float(np.max(np.hypot(sim.walls.tri_ref[:, :, 0], sim.walls.tri_ref[:, :, 1])))
+    return (body_low > lower_edge - 1e-3) & (r_axis < radius)

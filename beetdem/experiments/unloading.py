@@ -16,7 +16,8 @@ without overlap) fill the container.  Phases (:func:`unloading_phases`):
 3. ``pile-settle`` — the pile settles until the mean kinetic energy per beet is
    below ``ke_per_beet``.
 
-The pile's angle is measured as in the cylinder-lifting test.  This is an
+The pile's angle is measured as in the cylinder-lifting test (beets left in the
+container, an arch over the opening, are counted and left out).  This is an
 independent check of the calibrated beet–beet parameters: nothing is tuned to
 its measured value (31.76°).
 """
@@ -53,7 +54,7 @@ class UnloadingParams:
     beet_beet: Interaction = BEET_BEET
     beet_steel: Interaction = BEET_STEEL
     n_beets: int = 250
-    container_radius: float = 0.35       # [m]
+    container_radius: float = 0.45       # [m]
     release_height: float = 0.80         # [m] container bottom above the floor
     door_speed: float = 0.5              # [m/s] the bottom plate slides open at this speed
     seed: int = 0
@@ -77,7 +78,7 @@ class UnloadingParams:
             raise ValueError(f"fidelity must be one of {FIDELITIES}, got {self.fidelity!r}")
 
 
-QUICK = dict(n_beets=120, container_radius=0.30)
+QUICK = dict(n_beets=150, container_radius=0.40)
 """Quick fidelity: the quick cylinder-lifting test's beets and container."""
 
 
@@ -133,10 +134,16 @@ def run_unloading(params: UnloadingParams, progress: bool = False) -> ReposeResu
             print(f"  {r.name}: {r.reason}, {r.sim_time:.2f} s simulated, {r.wall_seconds:.1f} s wall, "
                   f"KE/beet {r.ke_per_body_end:.2e} J")
     centres, radii = sim.elem_pos.copy(), sim.elem_radius.copy()
-    angle = angle_of_repose_from_spheres(centres, radii, floor_z=0.0, azimuths=params.azimuths)
+    low = centres[:, 2] - radii
+    body_low = np.full(len(sim.pos), np.inf)
+    np.minimum.at(body_low, sim.elem_body, low)
+    held = (body_low > params.release_height - 1e-3) & (np.hypot(sim.pos[:, 0], sim.pos[:, 1])
+                                                        < params.container_radius)
+    free = ~held[sim.elem_body]
+    angle = angle_of_repose_from_spheres(centres[free], radii[free], floor_z=0.0, azimuths=params.azimuths)
     return ReposeResult(angle_deg=angle.mean_deg, std_deg=angle.std_deg,
                         flank_angles_deg=tuple(float(a) for a in angle.flank_angles_deg),
                         phases=tuple(records), n_beets=params.n_beets,
                         wall_seconds=_time.perf_counter() - start, dt=sim.dt,
-                        element_positions=centres, element_radii=radii)
+                        element_positions=centres, element_radii=radii, retained_beets=int(held.sum()))
 

@@ -1,0 +1,104 @@
+"""The committed beet–beet tables (reference/regenerated/table5–8, optimum, validation):
+their internal consistency, the paper's claims under reference/tolerances.toml, and
+two runs re-simulated to show they come from the current code."""
+
+import json
+
+import numpy as np
+import pytest
+
+from beetdem.calibrate import beet_beet as bb
+from beetdem.experiments.repose import repose_params, run_repose, with_beet_beet
+from beetdem.materials import Interaction
+from beetdem.reference import load_table, reference_dir
+from beetdem.stats import fit_quadratic_surface, relative_error_pct
+from beetdem.tolerance_report import evaluate_check, load_checks
+
+pytestmark = pytest.mark.paper
+
+BEET_BEET_CHECKS = ("table5_best_group_near_measured", "table8_model_significant",
+                    "table8_lack_of_fit_not_significant", "repose_optimum_reproduces_measured",
+                    "repose_iso_recommended_reproduces_measured", "unloading_validation")
+
+
+def _meta(name):
+    return json.loads((reference_dir("regenerated") / f"{name}.meta.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def t7():
+    return load_table("regenerated", "table7")
+
+
+def test_every_table_names_its_generator_date_commit_and_fidelity():
+    for name in ("table5", "table6", "table7", "table8", "beet_beet_optimum", "beet_beet_validation"):
+        meta = _meta(name)
+        assert meta["generator"] and meta["date_utc"] and len(meta["git"]["commit"]) == 40
+        frame = load_table("regenerated", name)
+        assert set(frame.fidelity) == {meta["fidelity"]}
+
+
+def test_table5_errors_are_eq5_of_the_simulated_angles():
+    t5 = load_table("regenerated", "table5")
+    assert [g for g in t5.group if not g[1:]] == list("abcdefg")
+    assert t5.extension.to_numpy().tolist() == [bool(g[1:]) for g in t5.group]
+    assert np.allclose(t5.relative_error_pct, relative_error_pct(t5.simulated_angle_deg, 31.41), atol=1e-4)
+    best = int(np.argmin(t5.relative_error_pct))
+    assert 0 < best < len(t5) - 1          # the path brackets the measured angle
+    assert t5.is_best.sum() == 1 and bool(t5.is_best.iloc[best])
+
+
+def test_table6_levels_are_the_best_group_and_its_neighbours():
+    t5, t6 = load_table("regenerated", "table5"), load_table("regenerated", "table6")
+    best = int(np.argmin(t5.relative_error_pct))
+    for level, row in ((-1, best - 1), (0, best), (1, best + 1)):
+        got = t6.loc[np.isclose(t6.coded_level, level), list(bb.FACTORS)].to_numpy()[0]
+        assert np.allclose(got, t5.loc[row, list(bb.FACTORS)].to_numpy(float), atol=1e-6)
+
+
+def test_table7_is_the_23_run_rotatable_ccd_with_a_seed_per_centre_replicate(t7):
+    assert len(t7) == 23
+    centre = t7[(t7.A_coded == 0) & (t7.B_coded == 0) & (t7.C_coded == 0)]
+    assert len(centre) == 9 and centre.seed.nunique() == 9
+    assert np.allclose(np.abs(t7.loc[8:13, ["A_coded", "B_coded", "C_coded"]].to_numpy()).max(axis=1), 1.68179, atol=1e-4)
+    assert np.allclose(t7.relative_error_Y_pct, relative_error_pct(t7.simulated_angle_deg, 31.41), atol=1e-4)
+
+
+def test_table8_is_the_anova_of_eq9_fitted_to_table7(t7):
+    t8 = load_table("regenerated", "table8").set_index("source")
+    surf = fit_quadratic_surface(t7[["A_coded", "B_coded", "C_coded"]].to_numpy(), t7.relative_error_Y_pct, ("A", "B", "C"))
+    ss_res = float(surf.result.ssr)
+    assert t8.loc["Residual", "sum_of_squares"] == pytest.approx(ss_res, rel=1e-3)
+    assert t8.loc["Residual", "df"] == 13 and t8.loc["Lack of fit", "df"] == 5 and t8.loc["Pure error", "df"] == 8
+    assert t8.loc["Total", "sum_of_squares"] == pytest.approx(np.sum((surf.response - surf.response.mean()) ** 2), rel=1e-3)
+
+
+@pytest.mark.parametrize("name", BEET_BEET_CHECKS)
+def test_beet_beet_claims_hold_under_reference_tolerances(name):
+    check = next(c for c in load_checks() if c["name"] == name)
+    rows = evaluate_check(check)
+    assert rows and all(r.status != "missing" for r in rows), rows
+    failed = [r for r in rows if r.status != "pass"]
+    assert not failed, f"{name}: {failed}"
+
+
+def _steel():
+    s = _meta("table7")["beet_steel"]
+    return Interaction(s["restitution"], s["static_friction"], s["rolling_friction"])
+
+
+def test_a_committed_centre_point_is_reproduced_by_the_current_code(t7):
+    meta = _meta("table7")
+    run = t7[(t7.A_coded == 0) & (t7.B_coded == 0) & (t7.C_coded == 0)].iloc[0]
+    p = with_beet_beet(repose_params(meta["fidelity"], beet_steel=_steel()), run.restitution,
+                       run.static_friction, run.rolling_friction, seed=int(run.seed))
+    assert run_repose(p).angle_deg == pytest.approx(run.simulated_angle_deg, abs=2e-3)
+
+
+def test_a_committed_verification_run_is_reproduced_by_the_current_code():
+    opt = load_table("regenerated", "beet_beet_optimum")
+    run = opt[opt.set == "eq10_optimum"].iloc[0]
+    p = with_beet_beet(repose_params(_meta("beet_beet_optimum")["fidelity"], beet_steel=_steel()),
+                       run.restitution, run.static_friction, run.rolling_friction, seed=int(run.seed))
+    assert run_repose(p).angle_deg == pytest.approx(run.simulated_angle_deg, abs=2e-3)
+
