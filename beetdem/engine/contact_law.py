@@ -95,7 +95,12 @@ def tangential_mindlin(nx, ny, nz, vtx, vty, vtz, utx, uty, utz, hist, delta, rs
     ``hist`` holds the tangential displacement δt [m]; it is first rotated into
     the current tangent plane (magnitude kept), then incremented by u_t·dt with
     u_t the mid-step tangential velocity; v_t (end-of-step prediction) drives the
-    dashpot.  On sliding the force is scaled to μs|Fn| and δt set consistent with it.
+    dashpot.  The trial force −St δt − γt v_t (spring plus dashpot) is compared with
+    μs|Fn|; on sliding it is scaled to μs|Fn| and δt scaled back so that the spring
+    alone carries the capped force, δt = −Ft/St.  (LAMMPS instead keeps the dashpot
+    in the spring, δt = −(Ft + γt v_t)/St; where the dashpot exceeds μs|Fn|, as at the
+    start of every impact, that spring points the wrong way and the next steps' friction
+    pushes along the slip — gross-sliding impacts then lose ~15 % of μ∫|Fn| dt.)
     Returns (ftx, fty, ftz, elastic_energy).
     """
     hx, hy, hz = hist[0], hist[1], hist[2]
@@ -125,10 +130,10 @@ def tangential_mindlin(nx, ny, nz, vtx, vty, vtz, utx, uty, utz, hist, delta, rs
         fx *= ratio
         fy *= ratio
         fz *= ratio
-        if st > 0.0:
-            hx = -(fx + gamma_t * vtx) / st
-            hy = -(fy + gamma_t * vty) / st
-            hz = -(fz + gamma_t * vtz) / st
+        if st > 0.0:  # the spring alone carries the capped force (history scaled back)
+            hx = -fx / st
+            hy = -fy / st
+            hz = -fz / st
     hist[0] = hx
     hist[1] = hy
     hist[2] = hz
