@@ -116,3 +116,47 @@ def wall_contact_totals(sim: Simulation) -> tuple[int, float, float]:
 def body_omega_in_body_frame(sim: Simulation, b: int = 0) -> np.ndarray:
     """Angular velocity of body ``b`` in its principal frame [rad/s]: Rᵀ ω_world."""
     return rs.quat_to_matrix(sim.quat[b]).T @ sim.omega[b]
+
+
+def matrix_to_quat(rot) -> np.ndarray:
+    """Unit quaternion (w, x, y, z) of a proper rotation matrix (Shepperd's method)."""
+    m = np.asarray(rot, dtype=float)
+    tr = np.trace(m)
+    if tr > 0:
+        s = 2.0 * math.sqrt(1.0 + tr)
+        q = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
+    else:
+        i = int(np.argmax(np.diag(m)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * math.sqrt(1.0 + m[i, i] - m[j, j] - m[k, k])
+        q = [0.0] * 4
+        q[0] = (m[k, j] - m[j, k]) / s
+        q[1 + i] = 0.25 * s
+        q[1 + j] = (m[j, i] + m[i, j]) / s
+        q[1 + k] = (m[k, i] + m[i, k]) / s
+    q = np.array(q)
+    return q / np.linalg.norm(q)
+
+
+def clump_as_built(offsets, radii):
+    """(template, orientation, centre of mass) placing :func:`clump_template`'s principal-frame
+    body so that its elements sit exactly at ``offsets`` [m] (the frame they were given in)."""
+    tpl = clump_template(offsets, radii)
+    offsets = np.asarray(offsets, dtype=float)
+    masses = np.asarray(radii, dtype=float) ** 3
+    com = masses @ offsets / masses.sum()
+    # world = R · body: solve R from body offsets to built offsets (exact for a rigid layout)
+    u, _, vt = np.linalg.svd((offsets - com).T @ tpl.offsets)
+    rot = u @ vt
+    if np.linalg.det(rot) < 0:
+        raise ValueError("clump layout is planar-degenerate; cannot recover its orientation")
+    return tpl, matrix_to_quat(rot), com
+
+
+def resting_tripod(radius=0.03):
+    """Clump resting on three equal spheres (centres in the plane z = radius, a scalene
+    triangle) with a fourth, smaller sphere above and off-centre: its centre of mass lies
+    inside the triangle but on no symmetry axis.  Returns (template, orientation, centre of
+    mass) for the body standing on the plane z = 0 without overlap."""
+    layout = [[0.0, 0.0, radius], [0.10, 0.0, radius], [0.03, 0.085, radius], [0.05, 0.03, radius + 0.055]]
+    return clump_as_built(layout, [radius, radius, radius, 0.025])
