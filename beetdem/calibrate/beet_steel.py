@@ -259,7 +259,7 @@ def fits_frame(cal: BeetSteelCalibration):
     return pd.DataFrame([{"table": k, "equation": t.spec.equation, "parameter": t.spec.parameter,
                           "a_x2": t.curve.a, "b_x": t.curve.b, "c": t.curve.c,
                           "r_squared": t.curve.r_squared, "x_min": t.curve.x_min,
-                          "x_max": t.curve.x_max, f"target_y": t.target, "unit": t.spec.unit,
+                          "x_max": t.curve.x_max, "target_y": t.target, "unit": t.spec.unit,
                           "solved_x": t.calibrated, "extension": t.extended}
                          for k, t in cal.tables.items()])
 
@@ -268,7 +268,7 @@ def validation_frame(cal: BeetSteelCalibration):
     import pandas as pd
 
     return pd.DataFrame([{"experiment": v.experiment, "parameter": v.parameter,
-                          "parameter_value": round(v.parameter_value, 6),
+                          "parameter_value": v.parameter_value,
                           "drop_height_H0_mm": v.drop_height_mm, "n_runs": len(v.runs),
                           "measured": v.measured, "unit": v.unit, "simulated_mean": round(v.mean, 4),
                           "simulated_std": round(v.std, 4),
@@ -279,9 +279,8 @@ def validation_frame(cal: BeetSteelCalibration):
 def calibrated_frame(cal: BeetSteelCalibration):
     import pandas as pd
 
-    return pd.DataFrame([{"restitution": round(cal.restitution, 6),
-                          "static_friction": round(cal.static_friction, 6),
-                          "rolling_friction": round(cal.rolling_friction, 6)}])
+    return pd.DataFrame([{"restitution": cal.restitution, "static_friction": cal.static_friction,
+                          "rolling_friction": cal.rolling_friction}])
 
 
 def plot_fits(cal: BeetSteelCalibration, outdir) -> list:

@@ -11,12 +11,19 @@ Open choices, stated (also in ``reference/paper/NOTES.md``):
 
 * **Geometry**: the joint is the line x = 0, z = 0 (along y); the incline
   rises towards −x (normal (sin β, 0, cos β)), ``incline_length`` 0.6 m; the
-  horizontal plate runs from x = 0 to ``flat_length`` = 3 m; both
-  ``plate_width`` = 1 m wide.  A body leaving the plates is an error.
+  horizontal plate runs from x = 0 to ``flat_length`` = 4 m; both
+  ``plate_width`` = 3 m wide (the tapered root rolls on a curve, up to
+  ~0.5 m sideways at low μr).  A body leaving the plates is an error.
 * **S and L are measured at the centre of mass**: S is the distance along the
   slope from the joint line to the foot of the perpendicular from the centre
   of mass onto the incline; L is the x distance from the joint line to the
-  centre of mass at rest (negative if it stopped on the incline).
+  centre of mass at rest (negative if it stopped on the incline) — what a
+  tape from the joint to the resting root reads.  The tapered root rolls on a
+  curve (0.1–0.5 m sideways), so the lateral offset and the length of the
+  horizontal path of the centre of mass beyond the joint line (sampled every
+  ``path_sample`` = 5 ms) are recorded too; Eq. 3's energy balance strictly
+  concerns the path, but the path length depends on the sampling of the
+  root's wobble, and the straight distance is the bench's reading.
 * **Orientation ("oriented to roll")**: the root's long principal direction
   (template y, its largest extent) horizontal across the slope (world y), so
   the root rolls about its long axis; about that axis it is turned to its
@@ -65,9 +72,10 @@ class RollParams:
     static_friction    beet–steel μs (0.757)
     incline_angle      β [rad] (20°)
     start_distance     S [m] (0.300), see the module docstring
-    incline_length, flat_length, plate_width   plate sizes [m] (0.6, 3.0, 1.0)
+    incline_length, flat_length, plate_width   plate sizes [m] (0.6, 4.0, 3.0)
     gap                initial gap of the lowest point above the incline [m] (1e-4)
     rest_energy, rest_checks   rest criterion (1e-5 J, 10 checks)
+    path_sample        sampling interval of the centre-of-mass path [s] (0.005)
     max_duration       [s] (20)
     seed, orientation_sigma_deg   orientation perturbation
     dt_fraction, dt    time step
@@ -79,11 +87,12 @@ class RollParams:
     incline_angle: float = math.radians(20.0)
     start_distance: float = 0.300
     incline_length: float = 0.6
-    flat_length: float = 3.0
-    plate_width: float = 1.0
+    flat_length: float = 4.0
+    plate_width: float = 3.0
     gap: float = 1.0e-4
     rest_energy: float = 1.0e-5
     rest_checks: int = 10
+    path_sample: float = 0.005
     max_duration: float = 20.0
     seed: int = 0
     orientation_sigma_deg: float = 3.0
@@ -101,7 +110,8 @@ class RollParams:
 
 @dataclass(frozen=True)
 class RollResult:
-    rolling_distance: float      # L [m] (centre of mass at rest, from the joint line)
+    rolling_distance: float      # L [m]: x of the centre of mass at rest, from the joint line
+    path_length: float           # horizontal path of the centre of mass beyond x = 0 [m]
     lateral_offset: float        # y of the centre of mass at rest [m]
     rest_time: float             # time from release to rest [s]
     mu_r_eq4: float              # S sin β / (S cos β + L), paper Eq. 4 (bench reading)
@@ -150,7 +160,23 @@ def off_plate(p: RollParams, pos) -> bool:
     return bool(abs(pos[1]) > 0.5 * p.plate_width or pos[0] > p.flat_length or pos[2] < -0.05)
 
 
-def phases(p: RollParams) -> list[Phase]:
+class PathTracker:
+    """Observer: horizontal path length [m] of the centre of mass beyond the joint line x = 0."""
+
+    def __init__(self, every: int):
+        self.every, self.length, self.prev = int(every), 0.0, None
+
+    def __call__(self, sim) -> None:
+        xy = np.array(sim.pos[0, :2])
+        prev, self.prev = self.prev, xy
+        if prev is None or xy[0] <= 0.0:
+            return
+        if prev[0] < 0.0:  # crossed the joint line: count from the crossing point
+            prev = prev + (xy - prev) * (-prev[0] / (xy[0] - prev[0]))
+        self.length += float(np.hypot(*(xy - prev)))
+
+
+def phases(p: RollParams, tracker: PathTracker) -> list[Phase]:
     rest = kinetic_energy_below(p.rest_energy, hold=p.rest_checks)
     moving = [False]
 
@@ -160,16 +186,20 @@ def phases(p: RollParams) -> list[Phase]:
         moving[0] = moving[0] or sim.kinetic_energy() > 100 * p.rest_energy
         return moving[0] and rest(sim)
 
-    return [Phase("roll down and come to rest", p.max_duration, stop=stop, check_every=50)]
+    return [Phase("roll down and come to rest", p.max_duration, stop=stop, check_every=50,
+                  observers=(tracker,))]
 
 
 def run_roll(p: RollParams = RollParams()) -> RollResult:
     """Run one rolling test; RuntimeError if the root leaves the plates or never rests."""
     sim = Simulation(build_scene(p), dt=p.dt, dt_fraction=p.dt_fraction, threads=1)
-    run_phases(sim, phases(p))
+    tracker = PathTracker(max(1, round(p.path_sample / sim.dt)))
+    run_phases(sim, phases(p, tracker))
+    tracker(sim)
     L = float(sim.pos[0, 0])
     S, b = p.start_distance, p.incline_angle
-    return RollResult(rolling_distance=L, lateral_offset=float(sim.pos[0, 1]), rest_time=sim.time,
+    return RollResult(rolling_distance=L, path_length=tracker.length,
+                      lateral_offset=float(sim.pos[0, 1]), rest_time=sim.time,
                       mu_r_eq4=S * math.sin(b) / (S * math.cos(b) + L), dt=sim.dt, seed=p.seed)
 
 

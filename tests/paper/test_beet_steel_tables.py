@@ -1,0 +1,56 @@
+"""Regenerated Tables 2–4, the calibrated beet–steel set and the validation errors, read from
+the committed reference/regenerated/ CSVs and compared with reference/paper/ under
+reference/tolerances.toml (one test per table and claim; the reason of each limit is in the TOML).
+
+The CSVs are written by ``scripts/regenerate_reference.py --stage beet-steel``;
+tests/paper/test_beet_steel_resimulation.py shows that they come from the current code.
+"""
+
+import pytest
+
+from beetdem.tolerance_report import evaluate_check, load_checks
+
+pytestmark = pytest.mark.paper
+
+CHECKS = {c["name"]: c for c in load_checks()}
+
+
+def assert_check(name):
+    rows = evaluate_check(CHECKS[name])
+    assert rows, f"{name}: nothing compared"
+    bad = [r for r in rows if r.status != "pass"]
+    assert not bad, f"{name}: " + "; ".join(
+        f"{r.item}: {r.status} (regenerated {r.regenerated:.4g}, paper/limit {r.reference} {r.difference})"
+        for r in bad)
+
+
+def test_table2_rebound_heights_within_20_percent_of_the_paper():
+    assert_check("table2_rebound_heights")
+
+
+def test_table3_sliding_angles_within_half_a_degree_of_the_paper():
+    assert_check("table3_sliding_angles")
+
+
+def test_table4_rolling_distances_within_20_percent_of_the_paper():
+    assert_check("table4_rolling_distances")
+
+
+def test_calibrated_restitution_lies_in_the_measured_range_0_41_to_0_56():
+    assert_check("calibrated_restitution_in_measured_range")
+
+
+def test_calibrated_static_friction_lies_in_the_measured_range():
+    assert_check("calibrated_static_friction_in_measured_range")
+
+
+def test_calibrated_rolling_friction_lies_in_0_08_to_0_14():
+    assert_check("calibrated_rolling_friction_in_range")
+
+
+def test_calibration_reproduces_108_84_mm_37_14_deg_and_656_3_mm_within_2_percent():
+    assert_check("calibration_reproduces_the_measured_targets")
+
+
+def test_calibrated_restitution_reproduces_the_400_and_500_mm_rebounds_within_3_percent():
+    assert_check("calibration_reproduces_the_400_500_mm_rebounds")
