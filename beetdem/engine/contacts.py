@@ -87,6 +87,64 @@ def pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, 
 
 
 @kernel
+def _outside_along(cx, cy, cz, ox, oy, oz, px, py, pz, ux, uy, uz, tol):
+    """True if c − o has no component beyond ``tol`` [m] along the unit part of
+    (p − o) perpendicular to the unit vector u (u = 0: along p − o itself)."""
+    mx, my, mz = px - ox, py - oy, pz - oz
+    s = mx * ux + my * uy + mz * uz
+    mx, my, mz = mx - s * ux, my - s * uy, mz - s * uz
+    mm = math.sqrt(mx * mx + my * my + mz * mz)
+    if mm == 0.0:
+        return True
+    return ((cx - ox) * mx + (cy - oy) * my + (cz - oz) * mz) / mm <= tol
+
+
+@kernel
+def _edge_in_voronoi(cx, cy, cz, gid, edge_tris, edge_verts, tri_vert, tri_cur, tol):
+    """An edge contact is genuine only if the centre lies in the edge's Voronoi region:
+    on neither adjacent triangle's side of the edge line (else that triangle, or one
+    beyond it, is closer and represents the contact)."""
+    for s in range(2):
+        t = edge_tris[gid, s]
+        if t < 0:
+            continue
+        ia, ib, ic = -1, -1, -1
+        for a in range(3):
+            v = tri_vert[t, a]
+            if v == edge_verts[gid, 0]:
+                ia = a
+            elif v == edge_verts[gid, 1]:
+                ib = a
+            else:
+                ic = a
+        tri = tri_cur[t]
+        ex, ey, ez = tri[ib, 0] - tri[ia, 0], tri[ib, 1] - tri[ia, 1], tri[ib, 2] - tri[ia, 2]
+        el = math.sqrt(ex * ex + ey * ey + ez * ez)
+        if not _outside_along(cx, cy, cz, tri[ia, 0], tri[ia, 1], tri[ia, 2], tri[ic, 0], tri[ic, 1],
+                              tri[ic, 2], ex / el, ey / el, ez / el, tol):
+            return False
+    return True
+
+
+@kernel
+def _vertex_in_voronoi(cx, cy, cz, gid, vert_tri_start, vert_tris, tri_vert, tri_cur, tol):
+    """A vertex contact is genuine only if the centre lies in the vertex's Voronoi region:
+    no edge leaving the vertex points towards it (else that edge is closer)."""
+    for k in range(vert_tri_start[gid], vert_tri_start[gid + 1]):
+        t = vert_tris[k]
+        iv = 0
+        for a in range(3):
+            if tri_vert[t, a] == gid:
+                iv = a
+        tri = tri_cur[t]
+        for a in range(3):
+            if a != iv and not _outside_along(cx, cy, cz, tri[iv, 0], tri[iv, 1], tri[iv, 2],
+                                              tri[a, 0], tri[a, 1], tri[a, 2], 0.0, 0.0, 0.0, tol):
+                return False
+    return True
+
+
+@kernel
 def _mesh_candidates(e, cx, cy, cz, r, t0, t1, tri_cur, tri_vert, tri_edge, tri_key, edge_tris,
                      edge_verts, edge_key, vert_key, vert_tri_start, vert_tris, cand_f, cand_i):
     """Contacts of one element with one mesh wall, one per touched feature.
@@ -96,7 +154,10 @@ def _mesh_candidates(e, cx, cy, cz, r, t0, t1, tri_cur, tri_vert, tri_edge, tri_
     contact only if no triangle around it has a face contact, no edge through it
     an edge contact, and it was not counted yet.  So an element on the shared
     edge of two triangles gets one contact, not two, while an element in a
-    concave crease touching both faces gets both.
+    concave crease touching both faces gets both.  In addition an edge or vertex
+    contact counts only if the centre lies in that feature's Voronoi region (within
+    1e-9 r): on a flat mesh an element whose face contact is on one triangle can be
+    within reach of an edge or vertex of a triangle that only shares a vertex with it.
     Candidates are written to cand_f[e, k] = (delta, nx, ny, nz, qx, qy, qz) and
     cand_i[e, k] = (feature, global id, key, kept); returns their count.
     """
@@ -144,6 +205,9 @@ def _mesh_candidates(e, cx, cy, cz, r, t0, t1, tri_cur, tri_vert, tri_edge, tri_
                 keep = 0
             if m < k and cand_i[e, m, 0] == FEATURE_EDGE and cand_i[e, m, 1] == gid and cand_i[e, m, 3] == 1:
                 keep = 0
+        if keep == 1 and not _edge_in_voronoi(cx, cy, cz, gid, edge_tris, edge_verts, tri_vert,
+                                              tri_cur, 1e-9 * r):
+            keep = 0
         cand_i[e, k, 3] = keep
     for k in range(nc):
         if cand_i[e, k, 0] != FEATURE_VERTEX:
@@ -162,6 +226,9 @@ def _mesh_candidates(e, cx, cy, cz, r, t0, t1, tri_cur, tri_vert, tri_edge, tri_
                     keep = 0
             elif m < k and f == FEATURE_VERTEX and cand_i[e, m, 1] == gid and cand_i[e, m, 3] == 1:
                 keep = 0
+        if keep == 1 and not _vertex_in_voronoi(cx, cy, cz, gid, vert_tri_start, vert_tris, tri_vert,
+                                                tri_cur, 1e-9 * r):
+            keep = 0
         cand_i[e, k, 3] = keep
     return nc
 
