@@ -65,6 +65,7 @@ def stage_beet_steel(args, outdir: Path) -> list[Path]:
     cal = bs.calibrate_beet_steel(jobs=args.jobs, store=args.store, progress=True)
     wall = time.perf_counter() - t0
     settings = {"jobs": args.jobs, "wall_seconds": round(wall, 1),
+                "store": args.store,  # finished runs reused from it are not re-timed
                 "replicates": bs.REPLICATES, "validation_seed": bs.VALIDATION_SEED,
                 "max_extension_steps": bs.MAX_EXTENSION,
                 "drop_defaults": asdict(drop.DropParams()), "slide_defaults": asdict(slide.SlideParams()),

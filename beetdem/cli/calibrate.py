@@ -26,7 +26,8 @@ def register(subparsers) -> None:
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--plot", default=None, metavar="DIR", help="save the fit curves (PNG) in DIR")
     p.add_argument("--store", default=None, metavar="DIR",
-                   help="resumable store of finished runs (default: none, everything recomputed)")
+                   help="resumable store of finished runs (default: none, everything recomputed); "
+                        "runs are keyed by their parameters only, so empty it after changing code")
     p.set_defaults(func=run)
 
 
