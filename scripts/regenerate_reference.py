@@ -29,9 +29,9 @@ OUTDIR = ROOT / "reference" / "regenerated"
 
 def git_state() -> dict:
     def git(*a):
-        return subprocess.run(["git", *a], cwd=ROOT, capture_output=True, text=True).stdout.strip()
-    return {"commit": git("rev-parse", "HEAD"),
-            "dirty_files": [l[3:] for l in git("status", "--porcelain", "--untracked-files=no").splitlines()]}
+        return subprocess.run(["git", *a], cwd=ROOT, capture_output=True, text=True).stdout
+    status = git("status", "--porcelain", "--untracked-files=no").splitlines()
+    return {"commit": git("rev-parse", "HEAD").strip(), "dirty_files": [l[3:] for l in status if l.strip()]}
 
 
 def file_sha256(path: Path) -> str:
