@@ -16,7 +16,12 @@ inflates both alike), and checks that the variant computes the same thing:
    thread-count independent) against a serial loop that adds each pair's force
    and torque to its two bodies at once (LIGGGHTS's half-list pattern: no
    per-pair force arrays, no second pass; deterministic only serially), same
-   contact law (the engine's ``resolve_contact``).
+   contact law (the engine's ``resolve_contact``);
+4. the parts of ``pair_forces``: the geometry and the four contact-point
+   velocities alone (``_pairs_geometry_only``), and the normal + tangential law
+   with the elastic energy alone on the same overlaps (``_law_only``, fixed
+   normal and relative velocities); the rest of ``pair_forces`` is arms,
+   effective quantities, rolling, parameter look-up and the per-pair stores.
 
 Usage::
 
@@ -37,7 +42,8 @@ from numba import njit
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import _beetdem_pile as bp  # noqa: E402
-from beetdem.engine.contact_law import resolve_contact  # noqa: E402
+from beetdem.engine.contact_law import (P_BETA, P_ESTAR, P_GSTAR, P_MUS, normal_hertz,  # noqa: E402
+                                        resolve_contact, tangential_mindlin)
 from beetdem.engine.integrate import _rolling_kick  # noqa: E402
 from beetdem.engine.rotation import cross, free_rotation, quat_mul, world_omega  # noqa: E402
 
@@ -164,6 +170,51 @@ def _pairs_accumulate(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body,
         roll[bj] += roll_j
 
 
+@njit(**_JIT)
+def _pairs_geometry_only(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, vel_half,
+                         vel_pred, w_half, w_pred, out, out_delta):
+    for p in range(n_pairs):
+        i = pair_i[p]
+        j = pair_j[p]
+        rx = elem_pos[i, 0] - elem_pos[j, 0]
+        ry = elem_pos[i, 1] - elem_pos[j, 1]
+        rz = elem_pos[i, 2] - elem_pos[j, 2]
+        d = math.sqrt(rx * rx + ry * ry + rz * rz)
+        delta = elem_radius[i] + elem_radius[j] - d
+        if delta <= 0.0:
+            out_delta[p] = 0.0
+            continue
+        nx, ny, nz = rx / d, ry / d, rz / d
+        a = elem_radius[i] - 0.5 * delta
+        cpx, cpy, cpz = elem_pos[i, 0] - a * nx, elem_pos[i, 1] - a * ny, elem_pos[i, 2] - a * nz
+        bi = elem_body[i]
+        bj = elem_body[j]
+        ux, uy, uz = _pv(vel_half, w_half, pos, bi, cpx, cpy, cpz)
+        qx, qy, qz = _pv(vel_half, w_half, pos, bj, cpx, cpy, cpz)
+        vx, vy, vz = _pv(vel_pred, w_pred, pos, bi, cpx, cpy, cpz)
+        sx, sy, sz = _pv(vel_pred, w_pred, pos, bj, cpx, cpy, cpz)
+        out[p, 0] = ux - qx + vx - sx
+        out[p, 1] = uy - qy + vy - sy
+        out[p, 2] = uz - qz + vz - sz
+        out_delta[p] = delta
+
+
+@njit(**_JIT)
+def _law_only(deltas, params, hist, dt):
+    """Normal + tangential sub-models and the elastic energy on each overlap (fixed velocities)."""
+    from_sum = 0.0
+    for p in range(deltas.shape[0]):
+        delta = deltas[p]
+        if delta <= 0.0:
+            continue
+        fn, f_el, sn = normal_hertz(delta, -1e-3, 0.02, 0.1, params[P_ESTAR], params[P_BETA], False)
+        fx, fy, fz, e_t = tangential_mindlin(0.0, 0.0, 1.0, 1e-3, 0.0, 0.0, 1e-3, 0.0, 0.0, hist[p],
+                                             delta, 0.02, 0.1, params[P_GSTAR], params[P_BETA],
+                                             params[P_MUS], fn, dt)
+        from_sum += fx + fn + 8.0 / 15.0 * params[P_ESTAR] * math.sqrt(0.02) * delta**2.5 + e_t
+    return from_sum
+
+
 def _cpu_per_call(fn, args_fn, repeats: int) -> float:
     """Mean CPU seconds of ``fn(*args_fn())`` (arguments rebuilt untimed before each call)."""
     fn(*args_fn())
@@ -248,6 +299,17 @@ def run(pile: str, repeats: int, settle: int) -> dict:
         "max_rel_diff_force": float(np.abs(f_r - acc2[:, :3]).max() / fscale),
         "ns_per_candidate_pair_engine": 1e9 * (t_pf + t_rf) / n_pairs,
         "ns_per_candidate_pair_direct": 1e9 * t_acc / n_pairs}
+    # 4. parts of pair_forces
+    g_out, g_delta = np.zeros((n_pairs, 3)), np.zeros(n_pairs)
+    t_geo = _cpu_per_call(_pairs_geometry_only, lambda: (n_pairs, pair_i, pair_j, elem_pos, elem_radius,
+                                                          elem_body, pos, vel, vel_pred, w_half, w_pred,
+                                                          g_out, g_delta), repeats)
+    t_law = _cpu_per_call(_law_only, lambda: (g_delta, sim.pair_table[0, 0], np.zeros((n_pairs, 3)), dt),
+                          repeats)
+    out["pair_forces_parts_us"] = {"geometry_and_point_velocities": 1e6 * t_geo,
+                                   "normal_tangential_energy": 1e6 * t_law,
+                                   "rest": 1e6 * (t_pf - t_geo - t_law),
+                                   "touching": int(np.count_nonzero(g_delta > 0))}
     out["loadavg"] = list(os.getloadavg())
     return out
 
@@ -275,6 +337,11 @@ def main(argv=None) -> int:
           f"({pp['ns_per_candidate_pair_engine']:.1f} ns/pair);  direct accumulation "
           f"{pp['direct_accumulation']:.0f} µs ({pp['ns_per_candidate_pair_direct']:.1f} ns/pair); "
           f"max rel. diff of body forces {pp['max_rel_diff_force']:.1e}")
+    pa = r["pair_forces_parts_us"]
+    print(f"  pair_forces parts ({pa['touching']} touching): geometry + 4 point velocities "
+          f"{pa['geometry_and_point_velocities']:.0f} µs, normal + tangential + energy "
+          f"{pa['normal_tangential_energy']:.0f} µs, rest (arms, m*, R*, rolling, look-up, stores) "
+          f"{pa['rest']:.0f} µs")
     return 0
 
 
