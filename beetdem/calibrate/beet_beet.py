@@ -2,9 +2,10 @@
 
 1. Steepest ascent (Table 5): the paper's seven groups a–g of beet–beet
    (e, μs, μr), each simulated by a cylinder-lifting run; relative error
-   (Eq. 5) against the measured 31.41°.  If the smallest error is at an end of
-   the path, the path is extended by the same step on that side (groups named
-   ``a-1``, ``a-2`` … below a and ``g+1``, ``g+2`` … above g) until it is interior.
+   (Eq. 5) against the measured 31.41°.  Until the simulated angles bracket
+   31.41° and the smallest error is not at an end (:func:`extension_side`), the
+   path is extended by the same step, two groups at a time (``a-1``, ``a-2`` …
+   below a and ``g+1``, ``g+2`` … above g).
 2. Levels (Table 6): the best group is coded 0, its neighbours −1 and +1
    (:func:`beetdem.stats.levels_from_path`); axial points at ±1.682.
 3. Rotatable CCD (Table 7): 23 runs, 9 centre points; every run has its own
@@ -158,10 +159,11 @@ def steepest_ascent(base: ReposeParams, run, measured: float):
         angles = np.array([results[g].angle_deg for g in path.group])
         err = relative_error_pct(angles, measured)
         best = int(np.argmin(err))
-        if 0 < best < len(path) - 1:
+        side = extension_side(angles, measured, best)
+        if side is None:
             break
         for _ in range(EXTEND_BATCH):  # two groups at a time: both cores busy
-            path = extend_path(path, "low" if best == 0 else "high")
+            path = extend_path(path, side)
     else:
         raise RuntimeError(f"the steepest-ascent path still has its best group at an end after "
                            f"{MAX_EXTENSIONS} extensions")
@@ -175,6 +177,24 @@ def steepest_ascent(base: ReposeParams, run, measured: float):
     table["extension"] = [g not in "abcdefg" for g in path.group]
     levels = levels_from_path(table[list(FACTORS)].to_numpy(float), err, FACTORS, symmetry_tol=1e-6)
     return table, levels
+
+
+def extension_side(angles, measured: float, best: int):
+    """Where the path must grow: ``None`` when it brackets ``measured`` (some simulated
+    angle on each side of it) and its smallest error is not at an end; else ``"high"``
+    or ``"low"`` — towards the measured value along the path's trend (least-squares
+    slope of angle against group index) when it does not bracket it, towards the end
+    holding the smallest error otherwise."""
+    a = np.asarray(angles, dtype=float)
+    if a.max() < measured or a.min() > measured:
+        slope = np.polyfit(np.arange(a.size), a, 1)[0]
+        rising = slope > 0
+        return "high" if (a.max() < measured) == rising else "low"
+    if best == 0:
+        return "low"
+    if best == a.size - 1:
+        return "high"
+    return None
 
 
 def _group_index(g: str) -> int:
