@@ -131,3 +131,11 @@ def test_pile_cli_refuses_bad_replicates(capsys):
     assert main(["pile", "lift", "--replicates", "0"]) == 2
     assert "--replicates" in capsys.readouterr().err
     assert main(["pile", "unload", "--lift-speed-mm-s", "100"]) == 2
+
+
+def test_path_grows_until_it_brackets_the_measured_angle():
+    below = [26.4, 23.3, 26.3, 27.0, 28.0, 28.8, 27.5]  # quick fidelity a-g: all below 31.41, best f
+    assert bb.extension_side(below, 31.41, 5) == "high"
+    assert bb.extension_side([35.0, 34.0, 33.0], 31.41, 2) == "high"   # falling path, all above
+    assert bb.extension_side([30.0, 31.0, 32.0, 33.0], 31.41, 1) is None
+    assert bb.extension_side([31.3, 32.0, 33.0], 31.41, 0) == "low"     # bracketed, best at an end
