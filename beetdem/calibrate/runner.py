@@ -15,8 +15,10 @@ beet–beet pipelines).  It is small on purpose and stable:
     (experiments draw their randomness from a seed field), so the returned
     list is the same whatever ``jobs`` is.  ``progress=True`` prints one
     updating line ``label: k/n done (s from store), elapsed, eta`` on stderr.
-    The first exception raised by a call is re-raised (after the pool has been
-    shut down); calls already finished are kept in the store.
+    The first exception raised by a call is re-raised (the pool is then
+    discarded); calls already finished are kept in the store.  The worker pool
+    is kept between calls with the same ``jobs`` (``shutdown_pools()``, or the
+    end of the interpreter, closes it).
 
 ``ResultStore(directory)``
     A directory of one JSON file per finished call, named by :func:`run_key`
@@ -38,6 +40,7 @@ Nothing here knows about DEM: any picklable ``fn`` of a dataclass works.
 
 from __future__ import annotations
 
+import atexit
 import concurrent.futures as _cf
 import dataclasses
 import hashlib
@@ -50,7 +53,7 @@ import tempfile
 import time
 from pathlib import Path
 
-__all__ = ["run_many", "ResultStore", "run_key"]
+__all__ = ["run_many", "ResultStore", "run_key", "shutdown_pools"]
 
 STORE_FORMAT = "beetdem-run-1"
 
@@ -185,14 +188,39 @@ def run_many(fn, params_list, jobs: int | None = None, store=None, progress: boo
         for k in todo:
             finish(k, fn(params_list[k]))
         return results
-    context = multiprocessing.get_context("spawn")
-    with _cf.ProcessPoolExecutor(max_workers=min(jobs, len(todo)), mp_context=context) as pool:
-        futures = {pool.submit(fn, params_list[k]): k for k in todo}
-        try:
-            for fut in _cf.as_completed(futures):
-                finish(futures[fut], fut.result())
-        except BaseException:
-            for fut in futures:
-                fut.cancel()
-            raise
+    pool = _pool(jobs)
+    futures = {pool.submit(fn, params_list[k]): k for k in todo}
+    try:
+        for fut in _cf.as_completed(futures):
+            finish(futures[fut], fut.result())
+    except BaseException:
+        _drop_pool(jobs)
+        raise
     return results
+
+
+_POOLS: dict = {}
+
+
+def _pool(jobs: int) -> _cf.ProcessPoolExecutor:
+    """A ``jobs``-worker spawn pool, kept for the next call (workers pay Numba's start-up once)."""
+    if jobs not in _POOLS:
+        _POOLS[jobs] = _cf.ProcessPoolExecutor(max_workers=jobs,
+                                               mp_context=multiprocessing.get_context("spawn"))
+    return _POOLS[jobs]
+
+
+def _drop_pool(jobs: int) -> None:
+    pool = _POOLS.pop(jobs, None)
+    if pool is not None:
+        pool.shutdown(wait=False, cancel_futures=True)
+
+
+def shutdown_pools() -> None:
+    """Shut the kept worker pools down (also done at interpreter exit)."""
+    for jobs in list(_POOLS):
+        pool = _POOLS.pop(jobs)
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+atexit.register(shutdown_pools)

@@ -29,16 +29,17 @@ Open choices, stated (also in ``reference/paper/NOTES.md``):
   horizontal plate hold next to nothing, so dropping that history is a
   negligible change) with the plate turning at ``tilt_rate`` (1°/s) from
   horizontal until sliding starts (stop rule below).
-* **Onset of sliding**: the first check (every 10 steps, 0.0026° of tilt at the
-  default step and rate) at which the centre of mass has moved more than
+* **Onset of sliding**: the plate angle at which the centre of mass has moved
   ``slide_threshold`` = 0.5 mm *in the plane of the plate* (plate-frame x, y)
-  since the tilt began.  0.5 mm is about three times the elastic tangential
-  creep of the Mindlin springs before gross slip (0.17 mm at 37°, measured),
+  since the tilt began, interpolated linearly between the two checks (50
+  steps, 0.013° of tilt apart at the default step and rate) that bracket it.
+  0.5 mm is about three times the elastic tangential creep of the Mindlin
+  springs before gross slip (0.17 mm at 37°, measured),
   and small enough that the lag after slip starts — with μk = μs the body
   accelerates as g(sin α − μs cos α) ∝ t, so d = g ω t³ / (6 cos α) and
   Δα ≈ (6 d ω² cos α / g)^{1/3} — is about 0.2° at 1°/s (0.13° at 0.5°/s,
   within 0.1° of each other: tests/paper/test_beet_steel_slide.py).  The angle
-  reported is the plate angle at that check, lag included.
+  reported includes that lag.
 * **Contact parameters**: e = 0.517 and μr = 0 (the paper's text), μs swept.
 * **Time step**: 0.2 of the Rayleigh time (no impact is resolved here; the
   converged-step test shows halving it changes the angle by < 0.5 %).
@@ -181,18 +182,23 @@ class SlideDetector:
 
     def __init__(self, p: SlideParams):
         self.p, self.origin, self.angle = p, None, math.nan
+        self.prev = (0.0, 0.0)  # (angle, displacement) at the previous check
 
     def __call__(self, sim) -> bool:
         angle = plate_angle(self.p, sim.time)
         local = in_plate_frame(self.p, sim.pos[0], angle)
         if self.origin is None:
-            self.origin = local
+            self.origin, self.prev = local, (angle, 0.0)
             return False
         if angle > self.p.max_angle:
             raise RuntimeError(f"no sliding up to a plate angle of {math.degrees(angle):.1f}° "
                                f"(μs = {self.p.static_friction})")
-        if np.hypot(*(local - self.origin)[:2]) > self.p.slide_threshold:
-            self.angle = angle
+        d = float(np.hypot(*(local - self.origin)[:2]))
+        a0, d0 = self.prev
+        self.prev = (angle, d)
+        if d > self.p.slide_threshold:
+            # linear interpolation between the two checks that bracket the threshold
+            self.angle = a0 + (angle - a0) * (self.p.slide_threshold - d0) / (d - d0)
             return True
         return False
 
@@ -201,7 +207,7 @@ def phases(p: SlideParams, detector: SlideDetector) -> list[Phase]:
     """settle (on the first scene), tilt (on the second)."""
     return [Phase("settle", p.settle_max_duration,
                   stop=kinetic_energy_below(p.settle_energy, hold=5), check_every=50),
-            Phase("tilt", p.max_angle / p.tilt_rate + 1.0, stop=detector, check_every=10)]
+            Phase("tilt", p.max_angle / p.tilt_rate + 1.0, stop=detector, check_every=50)]
 
 
 def run_slide(p: SlideParams = SlideParams()) -> SlideResult:

@@ -94,8 +94,10 @@ def test_sliding_onset_is_the_angle_at_which_the_in_plane_displacement_passes_th
         if det(fake_sim(t, plate_point(p, t * p.tilt_rate, local - [s, 0, 0]))):
             fired = t
             break
-    assert fired == pytest.approx(t_slip + p.slide_threshold / 0.01, abs=0.011)
-    assert det.angle == pytest.approx(fired * p.tilt_rate)
+    t_onset = t_slip + p.slide_threshold / 0.01
+    assert t_onset <= fired < t_onset + 0.011
+    # interpolated between the bracketing checks: exact for a displacement linear in time
+    assert det.angle == pytest.approx(t_onset * p.tilt_rate, rel=1e-6)
 
 
 def test_kinetic_energy_rule_needs_consecutive_checks():
