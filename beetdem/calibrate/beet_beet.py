@@ -150,6 +150,7 @@ def steepest_ascent(base: ReposeParams, run, measured: float):
     ``run(list_of_params, label) -> list[AngleRun]``."""
     path = paper_path()
     results: dict[str, AngleRun] = {}
+    stopped = ""
     for _ in range(MAX_EXTENSIONS + 1):
         todo = [g for g in path.group if g not in results]
         plist = [_param(base, path.loc[path.group == g, list(FACTORS)].to_numpy(float)[0],
@@ -162,11 +163,17 @@ def steepest_ascent(base: ReposeParams, run, measured: float):
         side = extension_side(angles, measured, best)
         if side is None:
             break
-        for _ in range(EXTEND_BATCH):  # two groups at a time: both cores busy
-            path = extend_path(path, side)
+        try:
+            for _ in range(EXTEND_BATCH):  # two groups at a time: both cores busy
+                path = extend_path(path, side)
+        except ValueError as exc:  # e would leave (0, 1]: the path cannot go further
+            stopped = str(exc)
+            break
     else:
-        raise RuntimeError(f"the steepest-ascent path still has its best group at an end after "
-                           f"{MAX_EXTENSIONS} extensions")
+        stopped = f"not bracketed after {MAX_EXTENSIONS} rounds of extension"
+    path = path[path.group.isin(list(results))].reset_index(drop=True)
+    angles = np.array([results[g].angle_deg for g in path.group])
+    err = relative_error_pct(angles, measured)
     table = path.copy()
     table["simulated_angle_deg"] = [results[g].angle_deg for g in path.group]
     table["simulated_std_deg"] = [results[g].std_deg for g in path.group]
@@ -175,7 +182,23 @@ def steepest_ascent(base: ReposeParams, run, measured: float):
     table["relative_error_pct"] = err
     table["seed"] = [SEEDS["path"] + _group_index(g) for g in path.group]
     table["extension"] = [g not in "abcdefg" for g in path.group]
-    levels = levels_from_path(table[list(FACTORS)].to_numpy(float), err, FACTORS, symmetry_tol=1e-6)
+    table["bracketed"] = bool(angles.min() < measured < angles.max())
+    table["stop_reason"] = stopped
+    # the centre must have a neighbour on each side: if the smallest error is at an end of
+    # a path that could not grow further, the best interior group is the centre (stated)
+    # and the CCD around it must stay physical: 0 < e <= 1, mu > 0 at -/+1.682 (one step = its
+    # difference to the next group)
+    x = table[list(FACTORS)].to_numpy(float)
+    step = np.gradient(x, axis=0)
+    a = rotatable_alpha(3)
+    feasible = np.all(x - a * np.abs(step) > 0, axis=1) & (x[:, 0] + a * np.abs(step[:, 0]) <= 1.0)
+    feasible[[0, -1]] = False
+    if not feasible.any():
+        raise ValueError("no group of the steepest-ascent path can be the centre of a physical CCD")
+    inner = err.copy()
+    inner[~feasible] = err.max() + 1e3  # never the centre
+    table["chosen_as_centre"] = np.arange(len(table)) == int(np.argmin(inner))
+    levels = levels_from_path(table[list(FACTORS)].to_numpy(float), inner, FACTORS, symmetry_tol=1e-6)
     return table, levels
 
 

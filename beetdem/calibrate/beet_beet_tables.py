@@ -4,7 +4,8 @@ Files (plain CSV, read by :func:`beetdem.reference.load_table`), each with a
 sidecar ``<name>.meta.json`` (generator, UTC date, git commit and dirty files,
 fidelity, code version of the runs) — the format of scripts/regenerate_reference.py:
 
-table5.csv               steepest-ascent path (+ extensions), angles, Eq. 5 errors, ``is_best``
+table5.csv               steepest-ascent path (+ extensions), angles, Eq. 5 errors, ``bracketed``,
+                         ``stop_reason``, ``is_best`` (= the group chosen as centre)
 table6.csv               coded levels −1.682 … 1.682 in natural units
 table7.csv               the 23 CCD runs: coded and natural factors, seed, angle, Y
 table8.csv               ANOVA of Eq. 9 (type III SS, lack of fit, pure error)
@@ -33,7 +34,7 @@ FILES = ("table5", "table6", "table7", "table8", "beet_beet_eq9", "beet_beet_opt
 def frames(result: BeetBeetResult) -> dict:
     """The tables to write, by file stem."""
     t5 = result.table5.copy()
-    t5["is_best"] = t5.relative_error_pct == t5.relative_error_pct.min()
+    t5["is_best"] = t5["chosen_as_centre"]
     return {"table5": t5, "table6": result.table6, "table7": result.table7, "table8": result.table8,
             "beet_beet_eq9": result.eq9, "beet_beet_optimum": result.optimum,
             "beet_beet_validation": result.validation, "beet_beet_iso_set": result.iso_set}

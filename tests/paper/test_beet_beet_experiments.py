@@ -139,3 +139,16 @@ def test_path_grows_until_it_brackets_the_measured_angle():
     assert bb.extension_side([35.0, 34.0, 33.0], 31.41, 2) == "high"   # falling path, all above
     assert bb.extension_side([30.0, 31.0, 32.0, 33.0], 31.41, 1) is None
     assert bb.extension_side([31.3, 32.0, 33.0], 31.41, 0) == "low"     # bracketed, best at an end
+
+
+def test_reproduce_refuses_bad_jobs_and_falls_back_to_the_papers_beet_steel(tmp_path, capsys):
+    from beetdem.cli.reproduce import beet_steel_values
+    from beetdem.materials import BEET_STEEL
+
+    assert main(["reproduce", "--jobs", "0", "--skip-beet-steel"]) == 2
+    assert "--jobs" in capsys.readouterr().err
+    steel, source = beet_steel_values(tmp_path)
+    assert steel == BEET_STEEL and "paper" in source
+    (tmp_path / "calibrated_beet_steel.csv").write_text("restitution,static_friction,rolling_friction\n0.5,0.7,0.05\n")
+    steel, source = beet_steel_values(tmp_path)
+    assert (steel.restitution, steel.static_friction, steel.rolling_friction) == (0.5, 0.7, 0.05)
