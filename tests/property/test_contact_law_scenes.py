@@ -118,8 +118,9 @@ def test_no_force_without_overlap_in_a_scene(gaps, direction, spin):
         c_sph[0] = np.nextafter(c_sph[0], 1.0)
     bodies = [BodySpec(sphere(), tuple(a), velocity=(0, 0, -closing(g_floor))),
               BodySpec(sphere(), tuple(b), velocity=tuple(-closing(g_pair) * d)),
+              # a spin about x (the clump's stable principal axis) keeps the +x element in place
               BodySpec(cross_clump(), tuple(c_clump), velocity=(closing(g_clump), 0, 0),
-                       angular_velocity=(spin if g_clump else 0.0, 0, 0)),   # spin about x keeps the +x element in place
+                       angular_velocity=(spin if g_clump else 0.0, 0, 0)),
               BodySpec(sphere(), tuple(c_sph))]
     sim = Simulation(build_scene(bodies, [PlaneWall()], (0.0, 0.0, 0.0)), dt=dt)
     v0 = sim.vel.copy()

@@ -165,8 +165,8 @@ def test_energy_between_contacts_never_increases(u, e, mu):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "engine defects in contact_law.tangential_mindlin, two sources: (1) the Coulomb 'scale back' resets the history so that the spring "
-    "alone carries the capped total force, δt = −Ft/St; when |St·δt'| < μs|Fn| < |St·δt' + γt·vt| "
+    "engine defects in contact_law.tangential_mindlin, two sources: (1) the Coulomb 'scale back' "
+    "resets the history so that the spring alone carries the capped total force, δt = −Ft/St; when |St·δt'| < μs|Fn| < |St·δt' + γt·vt| "
     "(the dashpot makes up the cap, as at the start of a frictional impact) this LENGTHENS the "
     "spring, and ½St|δt|² grows without work (kernel: a 0.25 mJ trial spring becomes 3.95 mJ in "
     "one step; a scratch copy that only ever shortens the spring removes most of the rise); "
