@@ -21,7 +21,8 @@
    recommends (lowest prediction variance of a rotatable design, least
    extrapolation) — with three verification runs.
 7. Unloading validation (section 3.4.6): three unloading runs with the Eq. 10
-   parameters against 31.76°; nothing is tuned to it.
+   parameters, and three with the recommended set, against 31.76°; nothing is
+   tuned to it.
 
 Every simulation goes through :func:`beetdem.calibrate.runner.run_many` with a
 resumable store; the store directory is per code version (:func:`code_version`).
@@ -341,6 +342,10 @@ def calibrate_beet_beet(fidelity: str = "quick", jobs: int | None = None, store=
     u_params = [_unload_param(ubase, x_opt, SEEDS["unloading"] + k + 1) for k in range(3)]
     r_unl = run(u_params, "unloading validation", fn=unloading_run)
     summaries.append(_summary("repose_unloading", x_opt, r_unl, measured_field))
+    if z_rec is not None:  # the set beetdem recommends, through the same independent check
+        u_rec = [_unload_param(ubase, x_rec, SEEDS["unloading"] + k + 1) for k in range(3)]
+        r_urec = run(u_rec, "unloading validation (recommended set)", fn=unloading_run)
+        summaries.append(_summary("repose_unloading_iso_recommended", x_rec, r_urec, measured_field))
     optimum = pd.concat(rows, ignore_index=True)
     validation = pd.DataFrame(summaries)
     for frame in (table5, table6, table7, table8, eq9, optimum, validation, iso_set):
