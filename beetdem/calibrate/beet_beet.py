@@ -376,3 +376,27 @@ def _summary(name, x, res, measured) -> dict:
                 rolling_friction=x[2], measured_deg=measured, mean_deg=float(ang.mean()),
                 std_deg=float(ang.std(ddof=1)), runs_deg=";".join(f"{a:.2f}" for a in ang),
                 relative_error_pct=float(relative_error_pct(ang.mean(), measured)))
+
+
+def insensitivity_study(jobs: int | None = None, store=None, progress: bool = True,
+                        beet_steel: Interaction = BEET_STEEL, speeds=(0.2, 0.1), seeds=(0, 1, 2)) -> pd.DataFrame:
+    """Angle at the paper's beet–beet parameters for both fidelities (number of beets and
+    cylinder) × lift ``speeds`` [m/s] × packing ``seeds`` — issue 6's check that the
+    angle depends on neither by more than 0.5°.  One row per run."""
+    from dataclasses import replace
+
+    plist, rows = [], []
+    for fid in ("quick", "full"):
+        for speed in speeds:
+            for seed in seeds:
+                p = replace(repose_params(fid, beet_steel=beet_steel), lift_speed=float(speed), seed=int(seed))
+                plist.append(p)
+                rows.append(dict(fidelity=fid, n_beets=p.n_beets, cylinder_radius_mm=p.cylinder_radius * 1e3,
+                                 lift_speed_mm_s=speed * 1e3, seed=seed))
+    if store is not None:
+        store = Path(store) / code_version()
+    res = run_many(repose_run, plist, jobs=jobs, store=store, progress=progress, label="insensitivity")
+    for r, row in zip(res, rows):
+        row.update(angle_deg=r.angle_deg, std_deg=r.std_deg, retained_beets=r.retained_beets,
+                   wall_seconds=r.wall_seconds)
+    return pd.DataFrame(rows)
