@@ -27,7 +27,7 @@ def register(subparsers) -> None:
     p.add_argument("--rolling-friction", type=float, default=None, help="beet–beet μr (0.080)")
     p.add_argument("--beets", type=int, default=None, help="number of beets (full 250, quick 120)")
     p.add_argument("--radius-mm", type=float, default=None, help="cylinder inner radius [mm] (350, quick 300)")
-    p.add_argument("--lift-speed-mm-s", type=float, default=None, help="lift only: lift speed [mm/s] (200)")
+    p.add_argument("--lift-speed-mm-s", type=float, default=None, help="lift only: lift speed [mm/s] (100)")
     p.add_argument("--seed", type=int, default=0, help="packing seed of the first replicate (0)")
     p.add_argument("--replicates", type=int, default=1, help="replicates (seeds seed, seed+1, …)")
     p.add_argument("--jobs", type=int, default=1, help="worker processes (1)")

@@ -60,7 +60,7 @@ class ReposeParams:
     beet_steel: Interaction = BEET_STEEL
     n_beets: int = 250
     cylinder_radius: float = 0.45        # [m] inner radius
-    lift_speed: float = 0.20             # [m/s]
+    lift_speed: float = 0.10             # [m/s] (0.2 m/s was not quasi-static: NOTES.md)
     lift_clearance: float = 0.05         # [m] lower edge above the bed's top at the end of the lift
     seed: int = 0
     ke_per_beet: float = 1e-3            # [J] rest threshold (mean kinetic energy per beet)

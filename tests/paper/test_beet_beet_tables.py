@@ -43,7 +43,7 @@ def test_table5_errors_are_eq5_of_the_simulated_angles():
     t5 = load_table("regenerated", "table5")
     assert [g for g in t5.group if not g[1:]] == list("abcdefg")
     assert t5.extension.to_numpy().tolist() == [bool(g[1:]) for g in t5.group]
-    assert np.allclose(t5.relative_error_pct, relative_error_pct(t5.simulated_angle_deg, 31.41), atol=1e-4)
+    assert np.allclose(t5.relative_error_pct, relative_error_pct(t5.simulated_angle_deg, 31.41), atol=5e-4)  # 6 printed digits
     assert t5.is_best.sum() == 1
     best = int(np.flatnonzero(t5.is_best)[0])
     assert 0 < best < len(t5) - 1          # the centre has a neighbour on each side
@@ -53,8 +53,6 @@ def test_table5_errors_are_eq5_of_the_simulated_angles():
         assert set(t5.stop_reason.fillna("")) != {""}
 
 
-@pytest.mark.xfail(strict=True, reason="quick fidelity: every group a..g+6 came out below 31.41 deg "
-                   "(18.3-30.6 deg, run-to-run std 3-6 deg); the path ended at e = 1.00")
 def test_table5_path_brackets_the_measured_angle():
     t5 = load_table("regenerated", "table5")
     assert t5.simulated_angle_deg.min() < 31.41 < t5.simulated_angle_deg.max()
@@ -73,7 +71,7 @@ def test_table7_is_the_23_run_rotatable_ccd_with_a_seed_per_centre_replicate(t7)
     centre = t7[(t7.A_coded == 0) & (t7.B_coded == 0) & (t7.C_coded == 0)]
     assert len(centre) == 9 and centre.seed.nunique() == 9
     assert np.allclose(np.abs(t7.loc[8:13, ["A_coded", "B_coded", "C_coded"]].to_numpy()).max(axis=1), 1.68179, atol=1e-4)
-    assert np.allclose(t7.relative_error_Y_pct, relative_error_pct(t7.simulated_angle_deg, 31.41), atol=1e-4)
+    assert np.allclose(t7.relative_error_Y_pct, relative_error_pct(t7.simulated_angle_deg, 31.41), atol=5e-4)  # 6 printed digits
 
 
 def test_table8_is_the_anova_of_eq9_fitted_to_table7(t7):
@@ -86,15 +84,13 @@ def test_table8_is_the_anova_of_eq9_fitted_to_table7(t7):
 
 
 QUICK_FAILURES = {
-    "table8_model_significant": "quick fidelity: p = 0.046 — the single-run packing noise (centre "
-                                "replicates 23.7-29.3 deg) is as large as the effects over the box",
-    "repose_optimum_reproduces_measured": "quick fidelity: the Eq. 10 minimum sits at a corner where the "
-                                          "quadratic of |error| extrapolates below zero; its runs gave 23.14 deg (26 %)",
-    "repose_iso_recommended_reproduces_measured": "quick fidelity: 28.32 deg +- 3.37 (9.8 %) at the "
-                                                  "recommended point",
+    "table8_model_significant": "quick fidelity: p = 0.11 — the single-run packing noise (centre "
+                                "replicates' pure error 42.8 %^2) is as large as the effects over the box",
+    "repose_iso_recommended_reproduces_measured": "quick fidelity: 24.93 deg +- 2.06 (20.6 %) at the "
+                                                  "recommended point (the angle model's R^2 is 0.52)",
     "unloading_validation": "quick fidelity: the sliding-door unloading pile of 150 beets spreads to "
-                            "11.0 deg (65 %) at the Eq. 10 parameters",
-    "unloading_validation_recommended": "quick fidelity: 9.0 deg +- 1.3 (72 %) at the recommended set",
+                            "13.2 deg (58.5 %) at the Eq. 10 parameters",
+    "unloading_validation_recommended": "quick fidelity: 12.8 deg +- 1.8 (59.6 %) at the recommended set",
 }
 
 
