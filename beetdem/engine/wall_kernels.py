@@ -118,10 +118,12 @@ def plane_contact(g, cx, cy, cz, r):
 
 @kernel
 def cylinder_contact(g, cx, cy, cz, r):
-    """Overlap and normal with the inside surface of an open cylinder.
+    """Overlap and normal (wall → element) with the lateral surface of an open,
+    thin-walled cylinder, from whichever side the element touches it.
 
-    Only the lateral surface acts, for elements whose centre lies within the
-    cylinder's axial extent; the rims are not modelled.
+    An element inside (centre closer to the axis than the radius) is pushed
+    inwards, one outside outwards.  Only elements whose centre lies within the
+    cylinder's axial extent interact; the rims are not modelled.
     """
     rx, ry, rz = cx - g[0], cy - g[1], cz - g[2]
     s = rx * g[3] + ry * g[4] + rz * g[5]
@@ -129,7 +131,8 @@ def cylinder_contact(g, cx, cy, cz, r):
         return 0.0, 0.0, 0.0, 0.0
     qx, qy, qz = rx - s * g[3], ry - s * g[4], rz - s * g[5]
     q = math.sqrt(qx * qx + qy * qy + qz * qz)
-    delta = q + r - g[6]
-    if delta <= 0.0 or q == 0.0:
+    gap = q - g[6]
+    if q == 0.0 or abs(gap) >= r:
         return 0.0, 0.0, 0.0, 0.0
-    return delta, -qx / q, -qy / q, -qz / q
+    side = -1.0 if gap < 0.0 else 1.0
+    return r - abs(gap), side * qx / q, side * qy / q, side * qz / q

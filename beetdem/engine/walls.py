@@ -75,7 +75,8 @@ class PlaneWall:
 
 @dataclass(frozen=True)
 class CylinderWall:
-    """Inside surface of an open cylinder: axis from ``base`` along ``axis``, length ``height``."""
+    """Lateral surface of an open thin-walled cylinder (both sides act): axis from
+    ``base`` along ``axis``, length ``height``."""
 
     base: tuple = (0.0, 0.0, 0.0)
     axis: tuple = (0.0, 0.0, 1.0)
