@@ -8,7 +8,7 @@ Everything here is plain numpy on top of the engine's public state arrays
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from typing import Callable
 
 import numpy as np
@@ -191,3 +191,10 @@ def resting_orientation(template, axis=(1.0, 0.0, 0.0), step_deg: float = 1.0) -
     angles = np.radians(np.arange(0.0, 360.0, step_deg))
     heights = [-lowest_point_offset(template, quat_from_axis_angle(axis, a)) for a in angles]
     return quat_from_axis_angle(axis, float(angles[int(np.argmin(heights))]))
+
+
+def replicate_params(p, n: int) -> list:
+    """n replicates of a params dataclass: seeds p.seed, p.seed + 1, …; nothing else differs."""
+    if n < 1:
+        raise ValueError(f"number of replicates must be >= 1, got {n}")
+    return [replace(p, seed=p.seed + k) for k in range(n)]

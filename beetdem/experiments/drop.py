@@ -36,7 +36,7 @@ Open choices, stated (also in ``reference/paper/NOTES.md``):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -44,7 +44,7 @@ from beetdem.bodies import sphere_template
 from beetdem.engine.scene import Scene
 from beetdem.engine.simulation import Simulation
 from beetdem.engine.walls import PlaneWall
-from beetdem.experiments.common import (Phase, body_wall_overlap, lowest_point_height, lowest_point_offset,
+from beetdem.experiments.common import (replicate_params, Phase, body_wall_overlap, lowest_point_height, lowest_point_offset,
                                         perturbed_orientation, run_phases, summarise)
 from beetdem.materials import BEET, BEET_BEET, BEET_STEEL, STEEL, Interaction
 
@@ -188,12 +188,6 @@ def run_drop(p: DropParams = DropParams()) -> DropResult:
                       peak_overlap=tracker.peak_overlap, peak_normal_force=tracker.peak_force,
                       dt=sim.dt, seed=p.seed, sim_time=sim.time)
 
-
-def replicate_params(p: DropParams, n: int) -> list[DropParams]:
-    """n replicates: seeds p.seed, p.seed + 1, …; nothing else differs."""
-    if n < 1:
-        raise ValueError(f"number of replicates must be >= 1, got {n}")
-    return [replace(p, seed=p.seed + k) for k in range(n)]
 
 
 def run_drop_replicates(p: DropParams, n: int):

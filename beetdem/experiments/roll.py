@@ -44,14 +44,14 @@ Open choices, stated (also in ``reference/paper/NOTES.md``):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
 from beetdem.engine.scene import Scene
 from beetdem.engine.simulation import Simulation
 from beetdem.engine.walls import MeshWall
-from beetdem.experiments.common import (Phase, kinetic_energy_below, lowest_point_offset,
+from beetdem.experiments.common import (replicate_params, Phase, kinetic_energy_below, lowest_point_offset,
                                         perturbed_orientation, quat_from_axis_angle,
                                         quat_multiply, resting_orientation, run_phases, summarise)
 from beetdem.materials import BEET, BEET_BEET, STEEL, Interaction
@@ -202,12 +202,6 @@ def run_roll(p: RollParams = RollParams()) -> RollResult:
                       lateral_offset=float(sim.pos[0, 1]), rest_time=sim.time,
                       mu_r_eq4=S * math.sin(b) / (S * math.cos(b) + L), dt=sim.dt, seed=p.seed)
 
-
-def replicate_params(p: RollParams, n: int) -> list[RollParams]:
-    """n replicates: seeds p.seed, p.seed + 1, …; nothing else differs."""
-    if n < 1:
-        raise ValueError(f"number of replicates must be >= 1, got {n}")
-    return [replace(p, seed=p.seed + k) for k in range(n)]
 
 
 def run_roll_replicates(p: RollParams, n: int):

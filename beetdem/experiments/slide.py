@@ -48,14 +48,14 @@ Open choices, stated (also in ``reference/paper/NOTES.md``):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
 from beetdem.engine.scene import Scene
 from beetdem.engine.simulation import Simulation
 from beetdem.engine.walls import Motion, rectangle
-from beetdem.experiments.common import (Phase, kinetic_energy_below, lowest_point_offset, perturbed_orientation,
+from beetdem.experiments.common import (replicate_params, Phase, kinetic_energy_below, lowest_point_offset, perturbed_orientation,
                                         quat_from_axis_angle, resting_orientation, rotate, run_phases,
                                         summarise)
 from beetdem.materials import BEET, BEET_BEET, STEEL, Interaction
@@ -226,12 +226,6 @@ def run_slide(p: SlideParams = SlideParams()) -> SlideResult:
                        settle_energy=ke, tilt_rate=p.tilt_rate, dt=sim.dt, seed=p.seed,
                        sim_time=t_settle + sim.time)
 
-
-def replicate_params(p: SlideParams, n: int) -> list[SlideParams]:
-    """n replicates: seeds p.seed, p.seed + 1, …; nothing else differs."""
-    if n < 1:
-        raise ValueError(f"number of replicates must be >= 1, got {n}")
-    return [replace(p, seed=p.seed + k) for k in range(n)]
 
 
 def run_slide_replicates(p: SlideParams, n: int):
