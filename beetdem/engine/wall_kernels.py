@@ -12,24 +12,20 @@ FEATURE_FACE, FEATURE_EDGE, FEATURE_VERTEX = 0, 1, 2
 
 
 @kernel
-def _moved_point(m, tau, x, y, z):
-    """Apply a wall's motion row ``m`` over the elapsed active time ``tau``."""
-    wx, wy, wz = m[3], m[4], m[5]
-    px, py, pz = m[6], m[7], m[8]
-    rx, ry, rz = x - px, y - py, z - pz
-    w = math.sqrt(wx * wx + wy * wy + wz * wz)
-    if w > 0.0:
-        rx, ry, rz = axis_angle_rotate(wx / w, wy / w, wz / w, w * tau, rx, ry, rz)
-    return px + m[0] * tau + rx, py + m[1] * tau + ry, pz + m[2] * tau + rz
-
-
-@kernel
 def _rotated_direction(m, tau, x, y, z):
     wx, wy, wz = m[3], m[4], m[5]
     w = math.sqrt(wx * wx + wy * wy + wz * wz)
     if w > 0.0:
         return axis_angle_rotate(wx / w, wy / w, wz / w, w * tau, x, y, z)
     return x, y, z
+
+
+@kernel
+def _moved_point(m, tau, x, y, z):
+    """Apply a wall's motion row ``m`` over the elapsed active time ``tau``."""
+    px, py, pz = m[6], m[7], m[8]
+    rx, ry, rz = _rotated_direction(m, tau, x - px, y - py, z - pz)
+    return px + m[0] * tau + rx, py + m[1] * tau + ry, pz + m[2] * tau + rz
 
 
 @kernel
