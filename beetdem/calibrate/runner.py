@@ -20,20 +20,29 @@ beet–beet pipelines).  It is small on purpose and stable:
     is kept between calls with the same ``jobs`` (``shutdown_pools()``, or the
     end of the interpreter, closes it).
 
-``ResultStore(directory)``
-    A directory of one JSON file per finished call, named by :func:`run_key`
-    (a SHA-256 of the function's qualified name and the parameters).  A call
-    whose file exists is never recomputed: its result is rebuilt from the
-    file.  Results must be dataclass instances whose fields are JSON-encodable
+``ResultStore(directory, code_version="")``
+    One SQLite file, ``directory/runs.sqlite`` (stdlib :mod:`sqlite3`, WAL
+    journal), holding one row per finished call keyed by :func:`run_key`.  The
+    parent process writes (and commits) each result as it arrives from a
+    worker, so a sweep killed at any moment — even by SIGKILL — keeps every
+    call that had finished; re-run, it computes only what is missing.  A call
+    whose row exists is never recomputed: its result is rebuilt from the row.
+    Results must be dataclass instances whose fields are JSON-encodable
     numbers, strings, booleans, ``None`` or tuples/lists of them; tuples come
-    back as tuples.  Files are written atomically (temporary file + rename),
-    so an interrupted sweep leaves only whole files.  ``store`` may be given as
-    a ``ResultStore`` or a path.
+    back as tuples.  ``code_version`` (any string, e.g. a hash of the sources
+    a run depends on) is part of every key, so a store never hands back a
+    result computed by other code; the pipelines also put their code version
+    in the store's folder name.  Stores of the earlier format (one
+    ``<key>.json`` file per call in ``directory``) are read: their records are
+    copied into the SQLite file when the store is opened (keys of that format
+    are those of ``code_version=""``).  ``store`` may be given to ``run_many``
+    as a ``ResultStore`` or a path.
 
-``run_key(fn, params) -> str``
+``run_key(fn, params, code_version="") -> str``
     The hexadecimal key of one call (stable across processes and sessions:
-    it hashes ``module.qualname`` of ``fn`` and of the params class, and the
-    params' fields as sorted JSON; floats by ``repr``).
+    a SHA-256 of ``module.qualname`` of ``fn`` and of the params class, the
+    params' complete fields as sorted JSON (floats by ``repr``) and, when not
+    empty, the code version).
 
 Nothing here knows about DEM: any picklable ``fn`` of a dataclass works.
 """
@@ -48,14 +57,29 @@ import importlib
 import json
 import multiprocessing
 import os
+import sqlite3
 import sys
-import tempfile
 import time
 from pathlib import Path
 
-__all__ = ["run_many", "ResultStore", "run_key", "shutdown_pools"]
+__all__ = ["run_many", "ResultStore", "run_key", "shutdown_pools", "STORE_FILE"]
 
 STORE_FORMAT = "beetdem-run-1"
+"""Format tag of a stored record (the legacy JSON files carry it too)."""
+STORE_FILE = "runs.sqlite"
+"""Name of the SQLite file inside a store's directory."""
+
+_SCHEMA = """CREATE TABLE IF NOT EXISTS runs (
+    key TEXT PRIMARY KEY,
+    format TEXT NOT NULL,
+    fn TEXT NOT NULL,
+    params_type TEXT NOT NULL,
+    params TEXT NOT NULL,
+    code_version TEXT NOT NULL,
+    result_type TEXT NOT NULL,
+    result TEXT NOT NULL,
+    finished_utc TEXT NOT NULL
+)"""
 
 
 def _qualname(obj) -> str:
@@ -75,11 +99,15 @@ def _plain(value):
     raise TypeError(f"cannot store a value of type {type(value).__name__} ({value!r}) as JSON")
 
 
-def run_key(fn, params) -> str:
-    """SHA-256 hex key of the call ``fn(params)``."""
+def run_key(fn, params, code_version: str = "") -> str:
+    """SHA-256 hex key of the call ``fn(params)`` made by code of version ``code_version``."""
     if not (dataclasses.is_dataclass(params) and not isinstance(params, type)):
         raise TypeError(f"params must be a dataclass instance, got {type(params).__name__}")
+    if not isinstance(code_version, str):
+        raise TypeError(f"code_version must be a string, got {code_version!r}")
     payload = {"fn": _qualname(fn), "params_type": _qualname(type(params)), "params": _plain(params)}
+    if code_version:  # absent when empty: the keys of the earlier JSON stores
+        payload["code_version"] = code_version
     text = json.dumps(payload, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()
 
@@ -90,47 +118,125 @@ def _tuples(value):
     return value
 
 
+def _rebuild(result_type: str, result: dict):
+    module, _, name = result_type.rpartition(".")
+    cls = getattr(importlib.import_module(module), name)
+    return cls(**{k: _tuples(v) for k, v in result.items()})
+
+
 class ResultStore:
-    """A directory holding one JSON file per finished call (see the module docstring)."""
+    """Finished calls in one SQLite file ``directory/runs.sqlite`` (see the module docstring).
 
-    def __init__(self, directory):
+    Only the process that owns the store writes to it (``run_many``'s parent);
+    the connection is opened lazily and never shared with workers.
+    """
+
+    def __init__(self, directory, code_version: str = ""):
+        if not isinstance(code_version, str):
+            raise TypeError(f"code_version must be a string, got {code_version!r}")
         self.directory = Path(directory)
+        if self.directory.exists() and not self.directory.is_dir():
+            raise ValueError(f"store {self.directory} exists and is not a directory")
         self.directory.mkdir(parents=True, exist_ok=True)
+        self.code_version = code_version
+        self.file = self.directory / STORE_FILE
+        self._conn: sqlite3.Connection | None = None
+        self._import_json_records()
 
-    def path(self, key: str) -> Path:
-        return self.directory / f"{key}.json"
+    # -- connection -----------------------------------------------------------------------
+    def _db(self) -> sqlite3.Connection:
+        if self._conn is None:
+            conn = sqlite3.connect(self.file, timeout=30.0)
+            conn.execute("PRAGMA journal_mode=WAL")
+            conn.execute("PRAGMA synchronous=NORMAL")  # WAL: a killed process loses no commit
+            conn.execute(_SCHEMA)
+            conn.commit()
+            self._conn = conn
+        return self._conn
+
+    def close(self) -> None:
+        """Close the connection (reopened on the next use)."""
+        if self._conn is not None:
+            self._conn.close()
+            self._conn = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __getstate__(self):  # picklable: the connection is not carried along
+        return {"directory": self.directory, "code_version": self.code_version}
+
+    def __setstate__(self, state) -> None:
+        self.directory, self.code_version = state["directory"], state["code_version"]
+        self.file = self.directory / STORE_FILE
+        self._conn = None
+
+    # -- records --------------------------------------------------------------------------
+    def key(self, fn, params) -> str:
+        """The key of ``fn(params)`` in this store (:func:`run_key` with its code version)."""
+        return run_key(fn, params, self.code_version)
 
     def get(self, fn, params):
         """The stored result of ``fn(params)``, or ``None`` if it has not finished."""
-        path = self.path(run_key(fn, params))
-        if not path.is_file():
+        key = self.key(fn, params)
+        row = self._db().execute("SELECT format, result_type, result FROM runs WHERE key = ?",
+                                 (key,)).fetchone()
+        if row is None:
             return None
-        record = json.loads(path.read_text())
-        if record.get("format") != STORE_FORMAT:
-            raise ValueError(f"{path}: not a beetdem run record (format {record.get('format')!r})")
-        module, _, name = record["result_type"].rpartition(".")
-        cls = getattr(importlib.import_module(module), name)
-        return cls(**{k: _tuples(v) for k, v in record["result"].items()})
+        fmt, result_type, result = row
+        if fmt != STORE_FORMAT:
+            raise ValueError(f"{self.file}: record {key[:12]} is not a beetdem run record (format {fmt!r})")
+        return _rebuild(result_type, json.loads(result))
 
-    def put(self, fn, params, result) -> Path:
-        """Write the result of ``fn(params)`` atomically; returns the file written."""
+    def put(self, fn, params, result) -> str:
+        """Store (and commit) the result of ``fn(params)``; returns its key."""
         if not (dataclasses.is_dataclass(result) and not isinstance(result, type)):
             raise TypeError(f"only dataclass results can be stored, got {type(result).__name__}")
         if "<locals>" in type(result).__qualname__:
             raise TypeError("result classes must be defined at module level to be stored")
-        key = run_key(fn, params)
-        record = {"format": STORE_FORMAT, "fn": _qualname(fn), "params_type": _qualname(type(params)),
-                  "params": _plain(params), "result_type": _qualname(type(result)),
-                  "result": _plain(result), "finished_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ",
-                                                                        time.gmtime())}
-        fd, tmp = tempfile.mkstemp(dir=self.directory, prefix=".tmp-", suffix=".json")
-        with os.fdopen(fd, "w") as fh:
-            json.dump(record, fh, indent=1, sort_keys=True)
-        os.replace(tmp, self.path(key))
-        return self.path(key)
+        key = self.key(fn, params)
+        record = (key, STORE_FORMAT, _qualname(fn), _qualname(type(params)),
+                  json.dumps(_plain(params), sort_keys=True), self.code_version,
+                  _qualname(type(result)), json.dumps(_plain(result), sort_keys=True),
+                  time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
+        db = self._db()
+        with db:  # one transaction per result: committed before the next call is awaited
+            db.execute("INSERT OR REPLACE INTO runs VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)", record)
+        return key
+
+    def keys(self) -> set[str]:
+        """Keys of every stored call."""
+        return {k for (k,) in self._db().execute("SELECT key FROM runs")}
 
     def __len__(self) -> int:
-        return sum(1 for _ in self.directory.glob("*.json"))
+        return int(self._db().execute("SELECT COUNT(*) FROM runs").fetchone()[0])
+
+    def _import_json_records(self) -> None:
+        """Copy the records of the earlier one-JSON-file-per-call format into the SQLite file."""
+        files = sorted(self.directory.glob("*.json"))
+        if not files:
+            return
+        have = self.keys()
+        rows = []
+        for path in files:
+            if path.stem in have or path.name.startswith(".tmp-"):
+                continue
+            try:
+                rec = json.loads(path.read_text())
+            except (OSError, json.JSONDecodeError):
+                continue  # not a record (a half-written temporary file of the old format)
+            if not isinstance(rec, dict) or rec.get("format") != STORE_FORMAT:
+                continue
+            rows.append((path.stem, STORE_FORMAT, rec["fn"], rec["params_type"],
+                         json.dumps(rec["params"], sort_keys=True), "", rec["result_type"],
+                         json.dumps(rec["result"], sort_keys=True), rec.get("finished_utc", "")))
+        if rows:
+            db = self._db()
+            with db:
+                db.executemany("INSERT OR IGNORE INTO runs VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)", rows)
 
 
 class _Progress:
@@ -164,8 +270,17 @@ def run_many(fn, params_list, jobs: int | None = None, store=None, progress: boo
         jobs = os.cpu_count() or 1
     if not (isinstance(jobs, int) and jobs >= 1):
         raise ValueError(f"jobs must be a positive integer, got {jobs!r}")
-    if store is not None and not isinstance(store, ResultStore):
+    owned = store is not None and not isinstance(store, ResultStore)
+    if owned:
         store = ResultStore(store)
+    try:
+        return _run(fn, params_list, jobs, store, progress, label)
+    finally:
+        if owned:
+            store.close()
+
+
+def _run(fn, params_list, jobs, store, progress, label) -> list:
     label = label or getattr(fn, "__name__", "runs")
     bar = _Progress(label, len(params_list), progress and bool(params_list))
     results: list = [None] * len(params_list)

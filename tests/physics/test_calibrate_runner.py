@@ -1,14 +1,16 @@
-"""run_many: input order, determinism whatever the number of jobs, the resumable store."""
+"""run_many: input order, determinism whatever the number of jobs, the resumable SQLite store."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
-from dataclasses import dataclass
+import sqlite3
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pytest
 
-from beetdem.calibrate.runner import ResultStore, run_key, run_many
+from beetdem.calibrate.runner import STORE_FILE, ResultStore, run_key, run_many
 
 pytestmark = pytest.mark.physics
 
@@ -54,15 +56,61 @@ def test_a_finished_run_is_never_recomputed(tmp_path):
     first = run_many(toy_experiment, PARAMS[:3], jobs=1, store=store, progress=False)
     assert len(store) == 3
     # tamper with one stored value: if it were recomputed the tamper would vanish
-    path = store.path(run_key(toy_experiment, PARAMS[0]))
-    record = json.loads(path.read_text())
-    record["result"]["value"] = 123.0
-    path.write_text(json.dumps(record))
+    key = run_key(toy_experiment, PARAMS[0])
+    with sqlite3.connect(store.file) as db:
+        (text,) = db.execute("SELECT result FROM runs WHERE key = ?", (key,)).fetchone()
+        record = json.loads(text)
+        record["value"] = 123.0
+        db.execute("UPDATE runs SET result = ? WHERE key = ?", (json.dumps(record), key))
     again = run_many(toy_experiment, PARAMS, jobs=2, store=tmp_path, progress=False)
     assert again[0].value == 123.0
     assert again[1:3] == first[1:3]
     assert isinstance(again[1].draws, tuple)
     assert len(store) == len(PARAMS)
+
+
+def test_the_store_is_one_sqlite_file_in_wal_mode(tmp_path):
+    store = ResultStore(tmp_path)
+    store.put(toy_experiment, PARAMS[0], toy_experiment(PARAMS[0]))
+    assert store.file == tmp_path / STORE_FILE and store.file.is_file()
+    assert not list(tmp_path.glob("*.json"))
+    with sqlite3.connect(store.file) as db:
+        assert db.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
+
+
+def test_store_and_get_round_trip_the_result(tmp_path):
+    store = ResultStore(tmp_path, code_version="abc")
+    result = toy_experiment(PARAMS[1])
+    store.put(toy_experiment, PARAMS[1], result)
+    store.close()
+    back = ResultStore(tmp_path, code_version="abc").get(toy_experiment, PARAMS[1])
+    assert back == result and isinstance(back.draws, tuple)
+    assert ResultStore(tmp_path, code_version="abc").get(toy_experiment, PARAMS[2]) is None
+
+
+def test_another_code_version_or_any_changed_field_misses(tmp_path):
+    store = ResultStore(tmp_path, code_version="v1")
+    p = ToyParams(seed=4, scale=2.0, shape=(1.0, 2.0))
+    store.put(toy_experiment, p, toy_experiment(p))
+    assert store.get(toy_experiment, p) is not None
+    assert ResultStore(tmp_path, code_version="v2").get(toy_experiment, p) is None
+    assert ResultStore(tmp_path).get(toy_experiment, p) is None
+    for changed in (replace(p, seed=5), replace(p, scale=2.0000001), replace(p, shape=(1.0, 2.5))):
+        assert store.get(toy_experiment, changed) is None
+    assert store.get(failing_experiment, p) is None
+
+
+def test_a_store_of_the_earlier_json_format_is_read(tmp_path):
+    p = PARAMS[0]
+    result = toy_experiment(p)
+    record = {"format": "beetdem-run-1", "fn": f"{__name__}.toy_experiment",
+              "params_type": f"{__name__}.ToyParams", "params": dataclasses.asdict(p),
+              "result_type": f"{__name__}.ToyResult", "result": dataclasses.asdict(result),
+              "finished_utc": "2026-12-13T00:00:00Z"}
+    (tmp_path / f"{run_key(toy_experiment, p)}.json").write_text(json.dumps(record))
+    store = ResultStore(tmp_path)
+    assert len(store) == 1
+    assert store.get(toy_experiment, p) == result
 
 
 def test_the_key_depends_on_the_function_and_every_field():

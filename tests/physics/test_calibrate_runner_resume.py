@@ -1,0 +1,85 @@
+"""Issue 6, item 6: a sweep killed (SIGKILL) mid-way and re-run computes only what is missing.
+
+The sweep (:mod:`tests.physics.sweep_helpers`: 12 calls of 0.2 s over two worker
+processes) runs in its own process group, which is killed as soon as the store
+holds three results; the re-run must compute exactly the calls not stored and
+return what an uninterrupted run returns.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from beetdem.calibrate.runner import STORE_FILE
+
+pytestmark = pytest.mark.physics
+
+ROOT = Path(__file__).resolve().parents[2]
+N = 12
+
+
+def _start(store: Path, log: Path, tag: str) -> subprocess.Popen:
+    env = dict(os.environ, SWEEP_CALL_LOG=str(log), SWEEP_TAG=tag,
+               PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+    return subprocess.Popen([sys.executable, "-m", "tests.physics.sweep_helpers", str(store), "2", str(N)],
+                            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+
+
+def _stored_indices(store: Path) -> set[int]:
+    db_file = store / STORE_FILE
+    if not db_file.is_file():
+        return set()
+    try:
+        with sqlite3.connect(f"file:{db_file}?mode=ro", uri=True, timeout=5) as db:
+            rows = db.execute("SELECT params FROM runs").fetchall()
+    except sqlite3.OperationalError:  # table not created yet
+        return set()
+    return {json.loads(p)["index"] for (p,) in rows}
+
+
+def _calls(log: Path, tag: str) -> list[int]:
+    if not log.is_file():
+        return []
+    return [int(i) for t, i in (line.split() for line in log.read_text().splitlines()) if t == tag]
+
+
+def test_a_killed_sweep_rerun_computes_only_the_missing_runs_and_equals_an_uninterrupted_one(tmp_path):
+    store, log = tmp_path / "store", tmp_path / "calls.log"
+    first = _start(store, log, "first")
+    deadline = time.monotonic() + 120
+    try:
+        while len(_stored_indices(store)) < 3:
+            assert first.poll() is None, f"the sweep ended before it could be killed: {first.stderr.read()}"
+            assert time.monotonic() < deadline, "no three results stored within 120 s"
+            time.sleep(0.02)
+    finally:
+        os.killpg(first.pid, signal.SIGKILL)  # the sweep's own process group: parent and workers
+        first.wait()
+    assert first.returncode == -signal.SIGKILL
+    time.sleep(0.5)  # orphaned workers, if any, have nothing to write to: the parent stores
+    stored = _stored_indices(store)
+    assert 3 <= len(stored) < N, f"kill came too late to test anything: {sorted(stored)} stored"
+
+    second = _start(store, log, "second")
+    out, err = second.communicate(timeout=120)
+    assert second.returncode == 0, err
+    recomputed = _calls(log, "second")
+    assert sorted(recomputed) == sorted(set(range(N)) - stored), \
+        f"stored after the kill {sorted(stored)}, recomputed {sorted(recomputed)}"
+    assert _stored_indices(store) == set(range(N))
+
+    clean = _start(tmp_path / "clean", tmp_path / "clean.log", "clean")
+    ref, err = clean.communicate(timeout=120)
+    assert clean.returncode == 0, err
+    assert json.loads(out) == json.loads(ref)
+    assert sorted(_calls(tmp_path / "clean.log", "clean")) == list(range(N))
