@@ -18,14 +18,25 @@ Open choices, stated (also in ``reference/paper/NOTES.md``):
   episode.  **Rebound flight** lasts until the next contact that begins with
   the centre of mass moving down (or with the plate never touched again within
   ``max_duration``); H1 is the maximum of the lowest-point height during it.
-* **Orientation**: the template's principal frame (identity quaternion)
-  perturbed by a seeded isotropic Gaussian rotation vector of
-  ``orientation_sigma_deg`` per component (default 10°, see
-  :func:`~beetdem.experiments.common.perturbed_orientation`); replicates differ
-  only by ``seed``.  The sphere is rotation invariant.
+* **Orientation** (``orientation``; replicates differ only by ``seed``):
+
+  - ``"principal"`` (default): the template's principal frame (identity
+    quaternion: the root's long axis, template y, horizontal) perturbed by a
+    seeded isotropic Gaussian rotation vector of ``orientation_sigma_deg``
+    per component (default 10°, see
+    :func:`~beetdem.experiments.common.perturbed_orientation`);
+  - ``"crown-up"`` / ``"crown-down"``: the long axis vertical, the blunt
+    crown end (template −y) up or down, then the same perturbation;
+  - ``"uniform"``: uniformly random over SO(3) (Haar measure; Shoemake's
+    method, :func:`uniform_random_quaternion`), ``orientation_sigma_deg``
+    unused.
+
+  The sphere is rotation invariant.  ``reference/regenerated/drop_study_orientation.csv``
+  compares the models (``beetdem.calibrate.beet_steel_studies``).
 * **Recorded too**: impact speed (−v_z of the centre of mass at the last step
   before contact), rebound speed (v_z at separation), contact duration (first
-  contact to separation), peak overlap and peak normal force on the plate.
+  contact to separation), peak overlap, peak normal force on the plate and the
+  largest number of element–plate contacts at one step.
 * **Contact model**: Hertz–Mindlin no-slip, EDEM standard (type A) rolling
   friction; total normal force not clipped (as in EDEM).
 * **Time step**: ``dt_fraction`` 0.05 of the Rayleigh time of the smallest
@@ -49,7 +60,16 @@ from beetdem.experiments.common import (replicate_params, Phase, body_wall_overl
 from beetdem.materials import BEET, BEET_BEET, BEET_STEEL, STEEL, Interaction
 
 __all__ = ["DropParams", "DropResult", "build_scene", "phases", "run_drop", "replicate_params",
-           "run_drop_replicates"]
+           "run_drop_replicates", "ORIENTATIONS", "uniform_random_quaternion",
+           "volume_equivalent_radius"]
+
+ORIENTATIONS = ("principal", "crown-up", "crown-down", "uniform")
+
+# base orientations (w, x, y, z): a quarter turn about world x maps template y to world −z
+# (angle −90°: the tip, template +y, points down — crown up) or to +z (crown down).
+_BASE = {"principal": (1.0, 0.0, 0.0, 0.0),
+         "crown-up": (math.cos(-math.pi / 4), math.sin(-math.pi / 4), 0.0, 0.0),
+         "crown-down": (math.cos(math.pi / 4), math.sin(math.pi / 4), 0.0, 0.0)}
 
 
 @dataclass(frozen=True)
@@ -63,6 +83,7 @@ class DropParams:
     shape                  "beet" (14-sphere clump) or "sphere"
     radius                 sphere radius [m] (0.04164 = the clump's mean element radius)
     seed                   orientation perturbation seed
+    orientation            "principal" | "crown-up" | "crown-down" | "uniform" (module docstring)
     orientation_sigma_deg  per-component std of the perturbation rotation vector [deg]
     dt_fraction            time step as a fraction of the Rayleigh time (0.05)
     dt                     explicit time step [s] (overrides dt_fraction)
@@ -76,6 +97,7 @@ class DropParams:
     shape: str = "beet"
     radius: float = 0.04164
     seed: int = 0
+    orientation: str = "principal"
     orientation_sigma_deg: float = 10.0
     dt_fraction: float = 0.05
     dt: float | None = None
@@ -88,6 +110,8 @@ class DropParams:
             raise ValueError(f"shape must be 'beet' or 'sphere', got {self.shape!r}")
         if not (math.isfinite(self.radius) and self.radius > 0):
             raise ValueError(f"sphere radius must be > 0 m, got {self.radius}")
+        if self.orientation not in ORIENTATIONS:
+            raise ValueError(f"orientation must be one of {', '.join(ORIENTATIONS)}, got {self.orientation!r}")
         Interaction(self.restitution, self.static_friction, self.rolling_friction)  # validates
 
 
@@ -103,6 +127,7 @@ class DropResult:
     contact_duration: float   # first contact to separation [s]
     peak_overlap: float       # [m]
     peak_normal_force: float  # largest downward force of the body on the plate [N]
+    peak_contacts: int        # most element–plate contacts at one step during the impact
     dt: float                 # time step used [s]
     seed: int
     sim_time: float           # simulated time [s]
@@ -115,8 +140,28 @@ def body_template(p: DropParams):
     return representative_beet_template()
 
 
+def uniform_random_quaternion(seed: int) -> np.ndarray:
+    """A unit quaternion (w, x, y, z) uniformly distributed over SO(3) (Haar measure).
+
+    Shoemake (1992), "Uniform random rotations", Graphics Gems III: with u₁, u₂, u₃
+    ~ U[0, 1) from ``numpy.random.default_rng(seed)``,
+    q = (√u₁ cos 2πu₃, √(1−u₁) sin 2πu₂, √(1−u₁) cos 2πu₂, √u₁ sin 2πu₃).
+    """
+    u1, u2, u3 = np.random.default_rng(int(seed)).random(3)
+    a, b = math.sqrt(1.0 - u1), math.sqrt(u1)
+    return np.array([b * math.cos(2 * math.pi * u3), a * math.sin(2 * math.pi * u2),
+                     a * math.cos(2 * math.pi * u2), b * math.sin(2 * math.pi * u3)])
+
+
+def volume_equivalent_radius(template) -> float:
+    """Radius [m] of the sphere of the template's volume, (3 m / (4 π ρ))^(1/3) with ρ = BEET.density."""
+    return (3.0 * template.mass / (4.0 * math.pi * BEET.density)) ** (1.0 / 3.0)
+
+
 def initial_orientation(p: DropParams) -> np.ndarray:
-    return perturbed_orientation((1.0, 0.0, 0.0, 0.0), p.seed, math.radians(p.orientation_sigma_deg))
+    if p.orientation == "uniform":
+        return uniform_random_quaternion(p.seed)
+    return perturbed_orientation(_BASE[p.orientation], p.seed, math.radians(p.orientation_sigma_deg))
 
 
 def build_scene(p: DropParams) -> Scene:
@@ -144,6 +189,7 @@ class ImpactTracker:
         self.impact_speed = self.rebound_speed = math.nan
         self.t_contact = self.t_sep = math.nan
         self.peak_overlap = self.peak_force = 0.0
+        self.peak_contacts = 0
         self.max_height = -math.inf
 
     def __call__(self, sim) -> None:
@@ -162,6 +208,7 @@ class ImpactTracker:
         if self.state == "impact":
             self.peak_force = max(self.peak_force, -float(sim.wall_force(0)[2]))
             self.peak_overlap = max(self.peak_overlap, body_wall_overlap(sim))
+            self.peak_contacts = max(self.peak_contacts, int(sim.slot_n.sum()))
         if self.state == "flight":
             self.max_height = max(self.max_height, lowest_point_height(sim))
         self.prev_vz = vz
@@ -186,6 +233,7 @@ def run_drop(p: DropParams = DropParams()) -> DropResult:
                       impact_speed=tracker.impact_speed, rebound_speed=tracker.rebound_speed,
                       contact_duration=tracker.t_sep - tracker.t_contact,
                       peak_overlap=tracker.peak_overlap, peak_normal_force=tracker.peak_force,
+                      peak_contacts=tracker.peak_contacts,
                       dt=sim.dt, seed=p.seed, sim_time=sim.time)
 
 

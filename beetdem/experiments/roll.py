@@ -176,7 +176,7 @@ class PathTracker:
         self.length += float(np.hypot(*(xy - prev)))
 
 
-def phases(p: RollParams, tracker: PathTracker) -> list[Phase]:
+def phases(p: RollParams, tracker: PathTracker, observers=()) -> list[Phase]:
     rest = kinetic_energy_below(p.rest_energy, hold=p.rest_checks)
     moving = [False]
 
@@ -187,14 +187,17 @@ def phases(p: RollParams, tracker: PathTracker) -> list[Phase]:
         return moving[0] and rest(sim)
 
     return [Phase("roll down and come to rest", p.max_duration, stop=stop, check_every=50,
-                  observers=(tracker,))]
+                  observers=(tracker, *observers))]
 
 
-def run_roll(p: RollParams = RollParams()) -> RollResult:
-    """Run one rolling test; RuntimeError if the root leaves the plates or never rests."""
+def run_roll(p: RollParams = RollParams(), observers=()) -> RollResult:
+    """Run one rolling test; RuntimeError if the root leaves the plates or never rests.
+
+    ``observers``: extra read-only observers (callables with an ``every`` attribute,
+    called as ``observer(sim)``) for diagnostics; they do not change the run."""
     sim = Simulation(build_scene(p), dt=p.dt, dt_fraction=p.dt_fraction, threads=1)
     tracker = PathTracker(max(1, round(p.path_sample / sim.dt)))
-    run_phases(sim, phases(p, tracker))
+    run_phases(sim, phases(p, tracker, observers))
     tracker(sim)
     L = float(sim.pos[0, 0])
     S, b = p.start_distance, p.incline_angle
