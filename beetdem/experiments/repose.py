@@ -1,7 +1,9 @@
 """Cylinder-lifting angle of repose (the paper's section 3.4, beet–beet calibration).
 
-Scene: an open Q235-steel cylinder (inner radius ``cylinder_radius``, axis z)
-stands on an infinite steel floor (z = 0) and is filled with ``n_beets``
+Scene: an open Q235-steel cylinder (inner radius ``cylinder_radius``, axis z;
+the engine's analytic two-sided thin-shell :class:`~beetdem.engine.walls.CylinderWall`,
+or with ``cylinder_wall="mesh"`` the regular prism of earlier runs) stands on an
+infinite steel floor (z = 0) and is filled with ``n_beets``
 randomly placed and oriented copies of the representative 14-sphere beet clump
 (seeded, no initial overlap; :mod:`beetdem.experiments.packing`).  Phases
 (:func:`repose_phases`, data with their stop rules):
@@ -36,7 +38,7 @@ import numpy as np
 
 from beetdem.engine.scene import Scene
 from beetdem.engine.simulation import Simulation
-from beetdem.engine.walls import MeshWall, PlaneWall
+from beetdem.engine.walls import CylinderWall, MeshWall, PlaneWall
 from beetdem.experiments.packing import fill_cylinder
 from beetdem.experiments.phases import Phase, PhaseRecord, run_phase
 from beetdem.geometry import representative_beet_template
@@ -44,6 +46,10 @@ from beetdem.materials import BEET_BEET, BEET_STEEL, Interaction
 from beetdem.measure import angle_of_repose_from_spheres
 
 FIDELITIES = ("quick", "full")
+CYLINDER_WALLS = ("analytic", "mesh")
+"""``analytic``: the engine's CylinderWall (two-sided thin shell, one test per element);
+``mesh``: a regular prism of ``cylinder_segments`` sides (the walls of runs before
+2026-12-13 04:00 UTC; every element tested against all 2·segments triangles)."""
 
 
 @dataclass(frozen=True)
@@ -68,7 +74,8 @@ class ReposeParams:
     fill_max_duration: float = 3.0       # [s]
     pile_min_duration: float = 0.5       # [s]
     pile_max_duration: float = 6.0       # [s]
-    cylinder_segments: int = 12          # sides of the prism approximating the cylinder
+    cylinder_wall: str = "analytic"      # CYLINDER_WALLS
+    cylinder_segments: int = 12          # sides of the prism (cylinder_wall="mesh" only)
     azimuths: int = 8
     dt_fraction: float = 0.2             # of the Rayleigh time of the smallest element sphere
     fidelity: str = "full"
@@ -81,6 +88,8 @@ class ReposeParams:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)!r}")
         if self.fidelity not in FIDELITIES:
             raise ValueError(f"fidelity must be one of {FIDELITIES}, got {self.fidelity!r}")
+        if self.cylinder_wall not in CYLINDER_WALLS:
+            raise ValueError(f"cylinder_wall must be one of {CYLINDER_WALLS}, got {self.cylinder_wall!r}")
 
     def as_dict(self) -> dict:
         """Plain, JSON-serialisable description (the key of a stored run)."""
@@ -143,13 +152,10 @@ def cylinder_mesh(radius: float, height: float, segments: int) -> MeshWall:
     """Open steel cylinder (side only, axis z, base z = 0) as a regular prism of
     ``segments`` sides whose *inscribed* radius is ``radius`` [m].
 
-    Why a mesh and not :class:`~beetdem.engine.walls.CylinderWall`: the engine's
-    cylinder contact (``wall_kernels.cylinder_contact``) treats every element
-    whose centre lies within the axial extent as inside — an element *outside*
-    the cylinder at distance q from the axis gets an overlap q + r − R > 0 and is
-    pushed inwards.  During a lift the pile outside the cylinder rises above its
-    lower edge, so that wall would throw those roots back in.  A mesh is a
-    two-sided thin shell.  Cost: the mesh is tested triangle by triangle
+    The wall of runs made before the engine's
+    :class:`~beetdem.engine.walls.CylinderWall` acted from both sides (it then
+    pushed elements *outside* it inwards); kept for comparison
+    (``cylinder_wall="mesh"``).  Cost: the mesh is tested triangle by triangle
     (2·segments per element per step), about 5× the step cost of the plain scene.
     """
     if int(segments) != segments or segments < 6:
@@ -165,6 +171,19 @@ def cylinder_mesh(radius: float, height: float, segments: int) -> MeshWall:
     return MeshWall(vertices=verts, faces=faces, name="cylinder")
 
 
+def cylinder_wall(kind: str, radius: float, height: float, segments: int = 12, base_z: float = 0.0,
+                  name: str = "cylinder"):
+    """Open steel cylinder of inner ``radius`` [m], axis z, from ``base_z`` to
+    ``base_z + height`` [m], as the wall ``kind`` (:data:`CYLINDER_WALLS`) says."""
+    if kind == "analytic":
+        return CylinderWall(base=(0.0, 0.0, base_z), axis=(0.0, 0.0, 1.0), radius=radius,
+                            height=height, name=name)
+    if kind != "mesh":
+        raise ValueError(f"cylinder wall must be one of {CYLINDER_WALLS}, got {kind!r}")
+    m = cylinder_mesh(radius, height, segments)
+    return replace(m, vertices=m.vertices + np.array([0.0, 0.0, base_z]), name=name)
+
+
 def build_scene(params: ReposeParams, cylinder_height: float | None = None):
     """The scene (floor, cylinder, beets) and the cylinder's wall index.
 
@@ -177,7 +196,8 @@ def build_scene(params: ReposeParams, cylinder_height: float | None = None):
     scene = Scene(interactions={("beet", "beet"): params.beet_beet,
                                 ("beet", "steel"): params.beet_steel})
     scene.add_wall(PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), name="floor"))
-    cyl = scene.add_wall(cylinder_mesh(params.cylinder_radius, height, params.cylinder_segments))
+    cyl = scene.add_wall(cylinder_wall(params.cylinder_wall, params.cylinder_radius, height,
+                                       params.cylinder_segments))
     for p, q in zip(fill.positions, fill.orientations):
         scene.add_body(template, p, q)
     return scene, cyl, fill
@@ -249,7 +269,7 @@ def run_repose(params: ReposeParams, progress: bool = False) -> ReposeResult:
     centres, radii = sim.elem_pos.copy(), sim.elem_radius.copy()
     edge = params.lift_speed * (sim.time - t_lift if rec.reason == "rule" else lift_duration)
     edge = min(edge, params.lift_speed * lift_duration)
-    held = retained_bodies(sim, edge)
+    held = retained_bodies(sim, edge, params.cylinder_radius)
     free = ~np.isin(sim.elem_body, np.flatnonzero(held))
     angle = angle_of_repose_from_spheres(centres[free], radii[free], floor_z=0.0, azimuths=params.azimuths)
     return ReposeResult(angle_deg=angle.mean_deg, std_deg=angle.std_deg,
@@ -260,12 +280,12 @@ def run_repose(params: ReposeParams, progress: bool = False) -> ReposeResult:
                         retained_beets=int(held.sum()))
 
 
-def retained_bodies(sim: Simulation, lower_edge: float) -> np.ndarray:
-    """(nb,) bool: beets wholly above the lifted cylinder's lower edge [m] and within its
-    radius — held in the cylinder by an arch (wall friction), not part of the pile."""
+def retained_bodies(sim: Simulation, lower_edge: float, radius: float) -> np.ndarray:
+    """(nb,) bool: beets wholly above the lifted cylinder's lower edge [m] with their centre
+    of mass within its inner ``radius`` [m] — held in the cylinder by an arch (wall
+    friction), not part of the pile."""
     low = sim.elem_pos[:, 2] - sim.elem_radius
     body_low = np.full(len(sim.pos), np.inf)
     np.minimum.at(body_low, sim.elem_body, low)
     r_axis = np.hypot(sim.pos[:, 0], sim.pos[:, 1])
-    radius = float(np.max(np.hypot(sim.walls.tri_ref[:, :, 0], sim.walls.tri_ref[:, :, 1])))
     return (body_low > lower_edge - 1e-3) & (r_axis < radius)

@@ -1,8 +1,8 @@
 """Unloading pile: beets released from a cylindrical container at a fixed height
 (the paper's section 3.4.6 stand-in for the natural discharge from a transport vehicle).
 
-Scene: an open steel cylinder (inner radius ``container_radius``, a prism mesh
-as in :mod:`beetdem.experiments.repose`) whose bottom is a square steel plate at
+Scene: an open steel cylinder (inner radius ``container_radius``; the analytic
+``CylinderWall`` or a prism mesh as in :mod:`beetdem.experiments.repose`) whose bottom is a square steel plate at
 height ``release_height`` [m] above an infinite steel floor (z = 0); the beets
 (``n_beets`` copies of the representative clump, seeded random placement
 without overlap) fill the container.  Phases (:func:`unloading_phases`):
@@ -25,7 +25,7 @@ its measured value (31.76°).
 from __future__ import annotations
 
 import time as _time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -34,7 +34,7 @@ from beetdem.engine.simulation import Simulation
 from beetdem.engine.walls import Motion, PlaneWall, rectangle
 from beetdem.experiments.packing import fill_cylinder
 from beetdem.experiments.phases import Phase, run_phase
-from beetdem.experiments.repose import ReposeResult, cylinder_mesh
+from beetdem.experiments.repose import CYLINDER_WALLS, ReposeResult, cylinder_wall
 from beetdem.geometry import representative_beet_template
 from beetdem.materials import BEET_BEET, BEET_STEEL, Interaction
 from beetdem.measure import angle_of_repose_from_spheres
@@ -63,7 +63,8 @@ class UnloadingParams:
     fill_max_duration: float = 3.0
     pile_min_duration: float = 1.0
     pile_max_duration: float = 6.0
-    cylinder_segments: int = 12
+    cylinder_wall: str = "analytic"      # repose.CYLINDER_WALLS
+    cylinder_segments: int = 12          # cylinder_wall="mesh" only
     azimuths: int = 8
     dt_fraction: float = 0.2
     fidelity: str = "full"
@@ -76,6 +77,8 @@ class UnloadingParams:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)!r}")
         if self.fidelity not in FIDELITIES:
             raise ValueError(f"fidelity must be one of {FIDELITIES}, got {self.fidelity!r}")
+        if self.cylinder_wall not in CYLINDER_WALLS:
+            raise ValueError(f"cylinder_wall must be one of {CYLINDER_WALLS}, got {self.cylinder_wall!r}")
 
 
 QUICK = dict(n_beets=150, container_radius=0.40)
@@ -99,8 +102,8 @@ def build_scene(params: UnloadingParams):
     scene = Scene(interactions={("beet", "beet"): params.beet_beet,
                                 ("beet", "steel"): params.beet_steel})
     scene.add_wall(PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), name="floor"))
-    cyl = cylinder_mesh(params.container_radius, height, params.cylinder_segments)
-    scene.add_wall(replace(cyl, vertices=cyl.vertices + np.array([0.0, 0.0, z0]), name="container"))
+    scene.add_wall(cylinder_wall(params.cylinder_wall, params.container_radius, height,
+                                 params.cylinder_segments, base_z=z0, name="container"))
     side = DOOR_SIDE * params.container_radius
     door = scene.add_wall(rectangle((0.0, 0.0, z0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0), side, side,
                                     name="door", motion=Motion(velocity=(params.door_speed, 0.0, 0.0),

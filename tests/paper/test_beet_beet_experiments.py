@@ -61,7 +61,7 @@ def test_scene_has_floor_cylinder_and_the_given_beet_beet_parameters():
     assert len(scene.bodies) == 12 and len(scene.walls) == 2 and cyl == 1
     inter = scene.interactions[("beet", "beet")]
     assert (inter.restitution, inter.static_friction, inter.rolling_friction) == (0.5, 0.7, 0.07)
-    assert scene.walls[cyl].vertices[:, 2].max() >= fill.top
+    assert scene.walls[cyl].height >= fill.top
 
 
 def test_phases_are_declared_with_their_stop_rules():
