@@ -6,18 +6,29 @@ file), its limits and the physical reason for them.  :func:`evaluate` turns
 every entry into :class:`CheckRow` records (one per compared row), which the
 CLI prints and the tests in ``tests/paper`` assert on.  A regenerated table
 that does not exist yet gives one row with status ``missing``.
+
+The regenerated tables are read from ``regenerated`` (a folder; default
+``reference/regenerated``), e.g. the ``--out`` folder ``beetdem reproduce`` has
+just written; the paper's tables always come from ``reference/paper``.
+:func:`report_header` names the folder read and the fidelity of its tables
+(from their ``.meta.json`` sidecars), and :func:`report_json` bundles both with
+the rows.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import tomllib
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
+
+import pandas as pd
 
 from beetdem.reference import load_table, reference_dir
 
-__all__ = ["CheckRow", "load_checks", "evaluate", "evaluate_check", "format_report", "tolerances_path"]
+__all__ = ["CheckRow", "load_checks", "evaluate", "evaluate_check", "format_report", "tolerances_path",
+           "regenerated_fidelity", "report_header", "report_json"]
 
 
 @dataclass(frozen=True)
@@ -59,11 +70,29 @@ def _one_line(text: str) -> str:
     return " ".join(str(text).split())
 
 
-def evaluate_check(check: dict) -> list[CheckRow]:
-    """The rows of one check (see the module docstring)."""
+def _regenerated_dir(regenerated) -> Path:
+    if regenerated is None:
+        return reference_dir("regenerated")
+    folder = Path(regenerated)
+    if not folder.is_dir():
+        raise FileNotFoundError(f"regenerated folder {folder} not found")
+    return folder
+
+
+def _load_regenerated(folder: Path, name: str) -> pd.DataFrame:
+    path = folder / (name if name.endswith(".csv") else f"{name}.csv")
+    if not path.is_file():
+        raise FileNotFoundError(f"regenerated table {path} not found")
+    return pd.read_csv(path)
+
+
+def evaluate_check(check: dict, regenerated=None) -> list[CheckRow]:
+    """The rows of one check (see the module docstring); ``regenerated`` the folder of
+    the regenerated tables (default ``reference/regenerated``)."""
     name, kind, reason = check["name"], check["kind"], _one_line(check.get("reason", ""))
+    folder = _regenerated_dir(regenerated)
     try:
-        regen = load_table("regenerated", check["regenerated"])
+        regen = _load_regenerated(folder, check["regenerated"])
     except FileNotFoundError:
         return [CheckRow(name, check["regenerated"], math.nan, "", "", "missing", reason)]
     regen = _filter(regen, check.get("regen_filter"))
@@ -108,8 +137,49 @@ def evaluate_check(check: dict) -> list[CheckRow]:
     return rows
 
 
-def evaluate(path=None) -> list[CheckRow]:
-    return [row for check in load_checks(path) for row in evaluate_check(check)]
+def evaluate(path=None, regenerated=None) -> list[CheckRow]:
+    """Every check of the TOML file ``path`` (default reference/tolerances.toml) on the
+    tables in the folder ``regenerated`` (default reference/regenerated)."""
+    folder = _regenerated_dir(regenerated)
+    return [row for check in load_checks(path) for row in evaluate_check(check, folder)]
+
+
+def regenerated_fidelity(regenerated=None) -> dict[str, str]:
+    """Table stem -> fidelity of each regenerated table in the folder, from its sidecar
+    ``<stem>.meta.json`` (key ``fidelity``, else ``settings.fidelity``); tables with no
+    stated fidelity (the beet–steel ones: a single fidelity) map to ``""``."""
+    folder = _regenerated_dir(regenerated)
+    out = {}
+    for csv in sorted(folder.glob("*.csv")):
+        meta, fid = csv.with_suffix(".meta.json"), ""
+        if meta.is_file():
+            try:
+                data = json.loads(meta.read_text())
+            except json.JSONDecodeError as exc:
+                raise ValueError(f"{meta}: not JSON ({exc})") from exc
+            fid = data.get("fidelity") or (data.get("settings") or {}).get("fidelity") or ""
+        out[csv.stem] = str(fid)
+    return out
+
+
+def report_header(regenerated=None) -> str:
+    """Which folder the report read, and the fidelity of its tables."""
+    folder = _regenerated_dir(regenerated)
+    fids = regenerated_fidelity(folder)
+    by = {}
+    for stem, fid in fids.items():
+        by.setdefault(fid or "not stated (single-fidelity tables)", []).append(stem)
+    parts = [f"{fid}: {', '.join(stems)}" for fid, stems in sorted(by.items())]
+    return (f"regenerated tables read from {folder.resolve()}\n"
+            f"fidelity: {'; '.join(parts) if parts else 'no tables'}")
+
+
+def report_json(rows: list[CheckRow], regenerated=None) -> str:
+    """The report as JSON: the folder read, the fidelity of each table, and the rows."""
+    folder = _regenerated_dir(regenerated)
+    return json.dumps({"regenerated_dir": str(folder.resolve()),
+                       "fidelity": regenerated_fidelity(folder),
+                       "rows": [asdict(r) for r in rows]}, indent=1, default=str)
 
 
 def format_report(rows: list[CheckRow]) -> str:

@@ -44,11 +44,13 @@ def git_state(root: Path) -> dict:
     def git(*a):
         try:
             return subprocess.run(["git", *a], cwd=root, capture_output=True, text=True,
-                                  timeout=30).stdout.strip()
+                                  timeout=30).stdout
         except (OSError, subprocess.SubprocessError):
             return ""
-    return {"commit": git("rev-parse", "HEAD"),
-            "dirty_files": [ln[3:] for ln in git("status", "--porcelain", "--untracked-files=no").splitlines()]}
+    # porcelain lines are "XY path": strip only the line ends, or the first path loses a letter
+    return {"commit": git("rev-parse", "HEAD").strip(),
+            "dirty_files": [ln[3:] for ln in git("status", "--porcelain", "--untracked-files=no").splitlines()
+                            if ln.strip()]}
 
 
 def write_tables(result: BeetBeetResult, outdir, generator: str, settings: dict | None = None) -> list[Path]:

@@ -1,25 +1,30 @@
-"""``beetdem reproduce [--quick|--full] [--jobs N] [--out DIR] [--store DIR]``: every table of the paper.
+"""``beetdem reproduce [--quick|--full] [--jobs N] [--out DIR] [--store DIR] [--plot|--no-plot]``: every table of the paper.
 
 1. the beet–steel stage of scripts/regenerate_reference.py (Tables 2–4, Eqs. 6–8,
    calibrated_beet_steel.csv, the beet–steel validation);
 2. the beet–beet pipeline (Tables 5–8, Eq. 9, Eq. 10 + verification, the
    iso-response set, the unloading validation) with the beet–steel values just
    calibrated (the paper's 0.508, 0.757, 0.099 if calibrated_beet_steel.csv is absent);
-3. the tolerance report (Markdown and JSON next to the tables, and printed).
+3. the tolerance report of the tables just written in ``--out`` (Markdown and
+   JSON in ``--out``, and printed), naming the folder read and the fidelity;
+4. the figures in ``--out/figures`` (``--plot``, or by default when matplotlib
+   is installed): Figs. 6–8, the response surfaces like Fig. 10, and the pile
+   silhouettes of the first Eq. 10 verification run, re-simulated for its
+   element positions (the run store keeps angles only; one extra pile run).
 
-Resumable: every finished simulation is stored in ``--store`` (default ``runs/`` at
-the repository root, one folder per pipeline and code version); killing the command
-and starting it again recomputes no finished run.
+Resumable: every finished simulation is stored as it finishes in a SQLite file
+under ``--store`` (default ``runs/`` at the repository root; one folder per
+pipeline and code version, ``runs.sqlite`` in each); killing the command and
+starting it again recomputes no finished run.
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import importlib.util
-import json
 import sys
 import time
-from dataclasses import asdict
 from pathlib import Path
 
 from beetdem.cli import UserError
@@ -32,15 +37,18 @@ def register(subparsers) -> None:
                               description=__doc__.splitlines()[0])
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--quick", dest="fidelity", action="store_const", const="quick",
-                      help="quick fidelity: 120 beets per pile instead of 250 (default)")
+                      help="quick fidelity: 150 beets per pile in a 0.40 m cylinder (default)")
     mode.add_argument("--full", dest="fidelity", action="store_const", const="full",
-                      help="full fidelity (250 beets per pile)")
+                      help="full fidelity (250 beets per pile in a 0.45 m cylinder)")
     p.set_defaults(fidelity="quick")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default reference/regenerated)")
     p.add_argument("--store", default=None, metavar="DIR", help="run store (default runs/ at the repository root)")
     p.add_argument("--skip-beet-steel", action="store_true",
                    help="reuse the beet–steel tables already in the output folder")
+    p.add_argument("--plot", action=argparse.BooleanOptionalAction, default=None,
+                   help="write the figures into OUT/figures (default: when matplotlib is installed); "
+                        "the pile figure re-simulates one verification run")
     p.set_defaults(func=run)
 
 
@@ -69,20 +77,93 @@ def beet_steel_values(outdir: Path):
     return inter, f"beetdem's calibrated values from {path.name}"
 
 
+def beet_steel_code_version() -> str:
+    """Short SHA-256 of the sources the beet–steel runs depend on (engine, materials,
+    bodies, the drop/slide/roll experiments): the beet–steel store's folder name, so
+    that a code change never reuses stale runs (the template files are keyed by
+    :func:`beetdem.calibrate.beet_steel.geometry_key` below it)."""
+    pkg = ROOT / "beetdem"
+    files = sorted([*pkg.glob("engine/*.py"), pkg / "materials.py", pkg / "bodies.py",
+                    *(pkg / "experiments" / f for f in ("common.py", "drop.py", "slide.py", "roll.py", "phases.py"))])
+    h = hashlib.sha256()
+    for f in files:
+        if f.is_file():
+            h.update(f.name.encode())
+            h.update(f.read_bytes())
+    return h.hexdigest()[:12]
+
+
+def write_report(outdir: Path, fidelity: str, tolerances=None) -> str:
+    """Evaluate the tolerance checks on the tables in ``outdir``; write
+    ``tolerance_report.md`` and ``.json`` there; return the printed text."""
+    from beetdem.tolerance_report import evaluate, format_report, report_header, report_json
+
+    rows = evaluate(tolerances, regenerated=outdir)
+    header = report_header(outdir)
+    text = f"{header}\n\n{format_report(rows)}"
+    (outdir / "tolerance_report.md").write_text(
+        f"# Tolerance report (beetdem reproduce --{fidelity})\n\n```\n{text}\n```\n")
+    (outdir / "tolerance_report.json").write_text(report_json(rows, outdir) + "\n")
+    return text
+
+
+def verification_pile(outdir: Path, fidelity: str, beet_steel):
+    """Re-simulate the first Eq. 10 verification run of ``outdir/beet_beet_optimum.csv``
+    (same parameters and seed as the stored run) and return (centres, radii, text)."""
+    import pandas as pd
+
+    from beetdem.experiments.repose import repose_params, run_repose, with_beet_beet
+
+    opt = pd.read_csv(outdir / "beet_beet_optimum.csv")
+    row = opt[opt["set"] == "eq10_optimum"].iloc[0]
+    params = with_beet_beet(repose_params(fidelity, beet_steel=beet_steel), float(row.restitution),
+                            float(row.static_friction), float(row.rolling_friction), seed=int(row.seed))
+    res = run_repose(params)
+    text = (f"pile figure: Eq. 10 verification run 1 (seed {int(row.seed)}) re-simulated in "
+            f"{res.wall_seconds:.0f} s: {res.angle_deg:.2f} deg (stored {float(row.simulated_angle_deg):.2f} deg)"
+            + (f"; {res.retained_beets} beets held in the cylinder are drawn too" if res.retained_beets else ""))
+    return res.element_positions, res.element_radii, text
+
+
+def write_figures(outdir: Path, fidelity: str, beet_steel, plot) -> list[Path]:
+    """Figures into ``outdir/figures`` (see the module docstring); ``plot`` True, False or
+    None (= when matplotlib is installed)."""
+    from beetdem.plots import matplotlib_missing
+    from beetdem.plots.figures import write_figures as draw
+
+    if plot is False:
+        return []
+    reason = matplotlib_missing()
+    if reason:
+        if plot:
+            raise UserError(f"--plot: {reason}")
+        print(f"figures skipped: {reason}", file=sys.stderr)
+        return []
+    pile = None
+    if (outdir / "beet_beet_optimum.csv").is_file():
+        centres, radii, text = verification_pile(outdir, fidelity, beet_steel)
+        print(text, file=sys.stderr)
+        pile = (centres, radii)
+    written, skipped = draw(outdir, outdir / "figures", pile=pile)
+    for line in skipped:
+        print(line, file=sys.stderr)
+    return written
+
+
 def run(args) -> int:
     from beetdem.calibrate.beet_beet import calibrate_beet_beet
     from beetdem.calibrate.beet_beet_tables import format_summary, write_tables
-    from beetdem.tolerance_report import evaluate, format_report
 
     if args.jobs is not None and args.jobs < 1:
         raise UserError(f"--jobs must be >= 1, got {args.jobs}")
     outdir = Path(args.out) if args.out else ROOT / "reference" / "regenerated"
     store = Path(args.store) if args.store else ROOT / "runs"
+    plot = getattr(args, "plot", None)
     t0 = time.perf_counter()
     if not args.skip_beet_steel:
         script = _regeneration_script()
-        ns = argparse.Namespace(jobs=args.jobs, store=str(store / "beet-steel"), outdir=str(outdir),
-                                fidelity=args.fidelity)
+        ns = argparse.Namespace(jobs=args.jobs, store=str(store / "beet-steel" / beet_steel_code_version()),
+                                outdir=str(outdir), fidelity=args.fidelity)
         for path in script.STAGES["beet-steel"](ns, outdir):
             print(f"wrote {path}", file=sys.stderr)
     beet_steel, source = beet_steel_values(outdir)
@@ -94,11 +175,9 @@ def run(args) -> int:
     for path in written:
         print(f"wrote {path}", file=sys.stderr)
     print(format_summary(result))
-    rows = evaluate()
-    report = format_report(rows)
-    (outdir / "tolerance_report.md").write_text(
-        f"# Tolerance report ({args.fidelity} fidelity)\n\n```\n{report}\n```\n")
-    (outdir / "tolerance_report.json").write_text(json.dumps([asdict(r) for r in rows], indent=1, default=str))
-    print(f"\ntolerance report ({args.fidelity} fidelity; reads reference/regenerated):\n{report}")
+    report = write_report(outdir, args.fidelity)
+    print(f"\ntolerance report ({args.fidelity} fidelity):\n{report}")
+    for path in write_figures(outdir, args.fidelity, beet_steel, plot):
+        print(f"wrote {path}", file=sys.stderr)
     print(f"\nwall time {time.perf_counter() - t0:.0f} s", file=sys.stderr)
     return 0
