@@ -109,7 +109,9 @@ def write_report(outdir: Path, fidelity: str, tolerances=None) -> str:
 
 def verification_pile(outdir: Path, fidelity: str, beet_steel):
     """Re-simulate the first Eq. 10 verification run of ``outdir/beet_beet_optimum.csv``
-    (same parameters and seed as the stored run) and return (centres, radii, text)."""
+    (same parameters and seed as the stored run) and return (centres, radii, number of
+    views, text); the stored angle is quoted beside the re-simulated one (they differ
+    when the code changed since the table was written)."""
     import pandas as pd
 
     from beetdem.experiments.repose import repose_params, run_repose, with_beet_beet
@@ -122,7 +124,7 @@ def verification_pile(outdir: Path, fidelity: str, beet_steel):
     text = (f"pile figure: Eq. 10 verification run 1 (seed {int(row.seed)}) re-simulated in "
             f"{res.wall_seconds:.0f} s: {res.angle_deg:.2f} deg (stored {float(row.simulated_angle_deg):.2f} deg)"
             + (f"; {res.retained_beets} beets held in the cylinder are drawn too" if res.retained_beets else ""))
-    return res.element_positions, res.element_radii, text
+    return res.element_positions, res.element_radii, params.azimuths, text
 
 
 def write_figures(outdir: Path, fidelity: str, beet_steel, plot) -> list[Path]:
@@ -141,9 +143,9 @@ def write_figures(outdir: Path, fidelity: str, beet_steel, plot) -> list[Path]:
         return []
     pile = None
     if (outdir / "beet_beet_optimum.csv").is_file():
-        centres, radii, text = verification_pile(outdir, fidelity, beet_steel)
+        centres, radii, views, text = verification_pile(outdir, fidelity, beet_steel)
         print(text, file=sys.stderr)
-        pile = (centres, radii)
+        pile = (centres, radii, views)
     written, skipped = draw(outdir, outdir / "figures", pile=pile)
     for line in skipped:
         print(line, file=sys.stderr)

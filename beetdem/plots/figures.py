@@ -30,7 +30,8 @@ def write_figures(folder, figures_dir, pile=None) -> tuple[list[Path], list[str]
     ----------
     folder : a regenerated folder (table2.csv … table7.csv, beet_steel_fits.csv).
     figures_dir : where the PNGs go (created).
-    pile : optional ``(centres (n, 3) m, radii (n,) m)`` of a settled pile.
+    pile : optional ``(centres (n, 3) m, radii (n,) m[, number of views])`` of a
+        settled pile (default 4 views over 180°).
 
     Returns
     -------
@@ -62,8 +63,9 @@ def write_figures(folder, figures_dir, pile=None) -> tuple[list[Path], list[str]
     else:
         skipped.append(f"Fig. 10 left out: {t6.name} or {t7.name} not in {folder}")
     if pile is not None:
-        centres, radii = pile
-        path, _ = plot_pile_silhouettes(centres, radii, figures_dir / "pile_silhouettes.png")
+        centres, radii, *views = pile
+        path, _ = plot_pile_silhouettes(centres, radii, figures_dir / "pile_silhouettes.png",
+                                        azimuths=int(views[0]) if views else 4)
         written.append(path)
     else:
         skipped.append("pile silhouettes left out: no pile's element positions given")

@@ -142,6 +142,10 @@ def test_write_figures_draws_what_the_folder_holds_and_says_what_it_left_out(tmp
                                                "fig6_restitution.png", "fig7_static_friction.png",
                                                "fig8_rolling_friction.png"]
     assert len(skipped) == 1 and "pile" in skipped[0]
+    centres, radii = cone_of_spheres(np.radians(30.0), 0.25, 0.02, 0.04, candidates=4000, seed=2)
+    written, skipped = write_figures(regen, tmp_path / "figures", pile=(centres, radii, 2))
+    assert "pile_silhouettes.png" in [p.name for p in written] and not skipped
+    assert_png(tmp_path / "figures" / "pile_silhouettes.png")
     (regen / "table7.csv").unlink()
     written, skipped = write_figures(regen, tmp_path / "figures2")
     assert len(written) == 3 and any("Fig. 10" in s for s in skipped)
