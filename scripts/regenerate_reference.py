@@ -2,6 +2,7 @@
 """Regenerate ``reference/regenerated/`` from beetdem's own simulations, stage by stage.
 
     python3 scripts/regenerate_reference.py --stage beet-steel [--jobs N] [--store DIR]
+    python3 scripts/regenerate_reference.py --stage report [--plot]
     python3 scripts/regenerate_reference.py --list
 
 Each stage is a function ``stage_<name>(args, outdir) -> list[Path]`` registered
@@ -10,6 +11,14 @@ in :data:`STAGES`; it writes its CSV files and, next to each, a sidecar
 whether the tree was dirty), the settings and the input geometry.  The CSVs
 stay plain (no comment lines) so that ``beetdem.reference.load_table`` reads
 them.  Stages of other pipelines (beet–beet, issue 6) are added the same way.
+
+``--store DIR`` keeps every finished run in SQLite files (``runs.sqlite``, see
+:mod:`beetdem.calibrate.runner`) under ``DIR/beet-steel/<code version>/`` and
+``DIR/beet-beet/<code version>/`` (the code version a hash of the sources the runs
+depend on), so an interrupted regeneration, re-run, computes only what is missing
+and a code change never reuses stale runs.  The ``report`` stage writes the
+tolerance report of the output folder (``tolerance_report.md`` and ``.json``) and,
+with ``--plot``, the figures into ``<outdir>/figures``.
 """
 
 from __future__ import annotations
@@ -53,6 +62,22 @@ def common_meta(stage: str, settings: dict) -> dict:
             "git": git_state(), "python": sys.version.split()[0], "settings": settings}
 
 
+def beet_steel_code_version() -> str:
+    """Short SHA-256 of the sources the beet-steel runs depend on (engine, materials,
+    bodies, the drop/slide/roll experiments): the beet-steel store's folder name (the
+    template files are keyed by beetdem.calibrate.beet_steel.geometry_key below it)."""
+    pkg = ROOT / "beetdem"
+    files = sorted([*pkg.glob("engine/*.py"), pkg / "materials.py", pkg / "bodies.py",
+                    *(pkg / "experiments" / f for f in ("common.py", "drop.py", "slide.py", "roll.py",
+                                                        "phases.py"))])
+    h = hashlib.sha256()
+    for f in files:
+        if f.is_file():
+            h.update(f.name.encode())
+            h.update(f.read_bytes())
+    return h.hexdigest()[:12]
+
+
 def stage_beet_steel(args, outdir: Path) -> list[Path]:
     """Tables 2-4, the fits (Eqs. 6-8), calibrated e, mu_s, mu_r and the validation runs."""
     from dataclasses import asdict
@@ -62,7 +87,8 @@ def stage_beet_steel(args, outdir: Path) -> list[Path]:
     from beetdem.geometry.templates import CLUMP_FILE, PAIR_FILE, REFERENCE_DIR
 
     t0 = time.perf_counter()
-    cal = bs.calibrate_beet_steel(jobs=args.jobs, store=args.store, progress=True)
+    store = Path(args.store) / "beet-steel" / beet_steel_code_version() if args.store else None
+    cal = bs.calibrate_beet_steel(jobs=args.jobs, store=store, progress=True)
     wall = time.perf_counter() - t0
     settings = {"jobs": args.jobs, "wall_seconds": round(wall, 1),
                 "store": args.store,  # finished runs reused from it are not re-timed
@@ -109,7 +135,19 @@ def stage_beet_beet(args, outdir: Path) -> list[Path]:
                         f"--fidelity {fidelity}", settings={"jobs": args.jobs, "beet_steel_source": source})
 
 
-STAGES = {"beet-steel": stage_beet_steel, "beet-beet": stage_beet_beet}
+def stage_report(args, outdir: Path) -> list[Path]:
+    """Tolerance report of the output folder (Markdown + JSON); with --plot, the figures."""
+    from beetdem.cli.reproduce import beet_steel_values, write_figures, write_report
+
+    fidelity = getattr(args, "fidelity", None) or "full"
+    print(write_report(outdir, fidelity), file=sys.stderr)
+    written = [outdir / "tolerance_report.md", outdir / "tolerance_report.json"]
+    if getattr(args, "plot", False):
+        written += write_figures(outdir, fidelity, beet_steel_values(outdir)[0], True)
+    return written
+
+
+STAGES = {"beet-steel": stage_beet_steel, "beet-beet": stage_beet_beet, "report": stage_report}
 
 
 def main(argv=None) -> int:
@@ -122,6 +160,8 @@ def main(argv=None) -> int:
     parser.add_argument("--fidelity", choices=("quick", "full"), default="full",
                         help="beet-beet stage: pile size (default full)")
     parser.add_argument("--outdir", default=str(OUTDIR), help="output directory (reference/regenerated)")
+    parser.add_argument("--plot", action="store_true",
+                        help="report stage: also write the figures (needs matplotlib; re-simulates one pile)")
     args = parser.parse_args(argv)
     if args.list:
         for name, fn in STAGES.items():

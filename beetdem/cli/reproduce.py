@@ -14,14 +14,14 @@
 
 Resumable: every finished simulation is stored as it finishes in a SQLite file
 under ``--store`` (default ``runs/`` at the repository root; one folder per
-pipeline and code version, ``runs.sqlite`` in each); killing the command and
+pipeline and code version, ``runs.sqlite`` in each: ``beet-steel/<hash>/geometry-<hash>/``
+and ``beet-beet/<hash>/``); killing the command and
 starting it again recomputes no finished run.
 """
 
 from __future__ import annotations
 
 import argparse
-import hashlib
 import importlib.util
 import sys
 import time
@@ -75,22 +75,6 @@ def beet_steel_values(outdir: Path):
     inter = Interaction(restitution=float(row.restitution), static_friction=float(row.static_friction),
                         rolling_friction=float(row.rolling_friction))
     return inter, f"beetdem's calibrated values from {path.name}"
-
-
-def beet_steel_code_version() -> str:
-    """Short SHA-256 of the sources the beet–steel runs depend on (engine, materials,
-    bodies, the drop/slide/roll experiments): the beet–steel store's folder name, so
-    that a code change never reuses stale runs (the template files are keyed by
-    :func:`beetdem.calibrate.beet_steel.geometry_key` below it)."""
-    pkg = ROOT / "beetdem"
-    files = sorted([*pkg.glob("engine/*.py"), pkg / "materials.py", pkg / "bodies.py",
-                    *(pkg / "experiments" / f for f in ("common.py", "drop.py", "slide.py", "roll.py", "phases.py"))])
-    h = hashlib.sha256()
-    for f in files:
-        if f.is_file():
-            h.update(f.name.encode())
-            h.update(f.read_bytes())
-    return h.hexdigest()[:12]
 
 
 def write_report(outdir: Path, fidelity: str, tolerances=None) -> str:
@@ -161,11 +145,14 @@ def run(args) -> int:
     outdir = Path(args.out) if args.out else ROOT / "reference" / "regenerated"
     store = Path(args.store) if args.store else ROOT / "runs"
     plot = getattr(args, "plot", None)
+    if plot:
+        from beetdem.plots import matplotlib_missing
+        if matplotlib_missing():  # before the simulations, not after
+            raise UserError(f"--plot: {matplotlib_missing()}")
     t0 = time.perf_counter()
     if not args.skip_beet_steel:
         script = _regeneration_script()
-        ns = argparse.Namespace(jobs=args.jobs, store=str(store / "beet-steel" / beet_steel_code_version()),
-                                outdir=str(outdir), fidelity=args.fidelity)
+        ns = argparse.Namespace(jobs=args.jobs, store=str(store), outdir=str(outdir), fidelity=args.fidelity)
         for path in script.STAGES["beet-steel"](ns, outdir):
             print(f"wrote {path}", file=sys.stderr)
     beet_steel, source = beet_steel_values(outdir)
