@@ -3,7 +3,7 @@
 Run as ``python3 -m tests.paper.reproduce_helpers OUT STORE`` (from the repository
 root): replaces the cylinder-lifting and unloading runs of
 :mod:`beetdem.calibrate.beet_beet` by :func:`fake_pile_run` (a smooth function
-of e, μs, μr plus a seed-dependent wobble, 0.05 s of sleep per call) and runs
+of e, μs, μr plus a seed-dependent wobble, 0.1 s of sleep per call) and runs
 ``beetdem reproduce --quick --skip-beet-steel --jobs 1 --no-plot --out OUT
 --store STORE``: the real pipeline (path, extension rule, CCD, ANOVA, optimum,
 iso-response set, tables, tolerance report) on fake simulations.  Every call
@@ -31,14 +31,14 @@ def fake_angle(params) -> float:
 
 
 def _fake(params, fn) -> beet_beet.AngleRun:
-    time.sleep(0.05)
+    time.sleep(0.1)
     log = os.environ.get("REPRODUCE_CALL_LOG")
     if log:
         with open(log, "a") as fh:
             fh.write(f"{os.environ.get('REPRODUCE_TAG', '')} {run_key(fn, params)}\n")
     a = fake_angle(params)
     return beet_beet.AngleRun(angle_deg=a, std_deg=1.0, flank_angles_deg=(a - 1.0, a + 1.0),
-                              wall_seconds=0.05, phases=(), retained_beets=0)
+                              wall_seconds=0.1, phases=(), retained_beets=0)
 
 
 def fake_repose_run(params) -> beet_beet.AngleRun:

@@ -3,7 +3,7 @@ finishes with the same tables and recomputes no finished run."
 
 The real ``beetdem reproduce --quick --skip-beet-steel`` pipeline runs with fake pile
 simulations (:mod:`tests.paper.reproduce_helpers`: a smooth angle of e, μs, μr,
-0.05 s each, 42 runs) in its own process group, killed by SIGKILL once its run
+0.1 s each, 42 runs) in its own process group, killed by SIGKILL once its run
 store holds 12 results; the second start must compute exactly the runs that were
 not stored and write the same tables as an uninterrupted run (started alongside
 the second start, in another folder: both mostly sleep).

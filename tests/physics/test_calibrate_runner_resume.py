@@ -1,6 +1,6 @@
 """Issue 6, item 6: a sweep killed (SIGKILL) mid-way and re-run computes only what is missing.
 
-The sweep (:mod:`tests.physics.sweep_helpers`: 12 calls of 0.2 s over two worker
+The sweep (:mod:`tests.physics.sweep_helpers`: 20 calls of 0.2 s over two worker
 processes) runs in its own process group, which is killed as soon as the store
 holds three results; the re-run must compute exactly the calls not stored and
 return what an uninterrupted run returns.
@@ -24,7 +24,7 @@ from beetdem.calibrate.runner import STORE_FILE
 pytestmark = pytest.mark.physics
 
 ROOT = Path(__file__).resolve().parents[2]
-N = 12
+N = 20
 
 
 def _start(store: Path, log: Path, tag: str) -> subprocess.Popen:
