@@ -126,6 +126,7 @@ def _pairs_accumulate(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body,
         d = math.sqrt(rx * rx + ry * ry + rz * rz)
         delta = elem_radius[i] + elem_radius[j] - d
         if delta <= 0.0 or d == 0.0:
+            hist[p, 3] = 0.0
             for c in range(3):
                 hist[p, c] = 0.0
                 rhist[p, c] = 0.0
@@ -151,6 +152,8 @@ def _pairs_accumulate(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body,
             w_half[bi, 0] - w_half[bj, 0], w_half[bi, 1] - w_half[bj, 1],
             w_half[bi, 2] - w_half[bj, 2], w_pred[bi, 0] - w_pred[bj, 0],
             w_pred[bi, 1] - w_pred[bj, 1], w_pred[bi, 2] - w_pred[bj, 2],
+            0.5 * ((w_half[bi, 0] + w_half[bj, 0]) * nx + (w_half[bi, 1] + w_half[bj, 1]) * ny
+                   + (w_half[bi, 2] + w_half[bj, 2]) * nz),
             hist[p], rhist[p], arm_i, arm_j)
         ti = cross(cpx - pos[bi, 0], cpy - pos[bi, 1], cpz - pos[bi, 2], fx, fy, fz)
         tj = cross(cpx - pos[bj, 0], cpy - pos[bj, 1], cpz - pos[bj, 2], fx, fy, fz)
@@ -208,7 +211,7 @@ def _law_only(deltas, params, hist, dt):
         if delta <= 0.0:
             continue
         fn, f_el, sn = normal_hertz(delta, -1e-3, 0.02, 0.1, params[P_ESTAR], params[P_BETA], False)
-        fx, fy, fz, e_t = tangential_mindlin(0.0, 0.0, 1.0, 1e-3, 0.0, 0.0, 1e-3, 0.0, 0.0, hist[p],
+        fx, fy, fz, e_t = tangential_mindlin(0.0, 0.0, 1.0, 1e-3, 0.0, 0.0, 1e-3, 0.0, 0.0, 0.0, hist[p],
                                              delta, 0.02, 0.1, params[P_GSTAR], params[P_BETA],
                                              params[P_MUS], fn, dt)
         from_sum += fx + fn + 8.0 / 15.0 * params[P_ESTAR] * math.sqrt(0.02) * delta**2.5 + e_t
@@ -304,7 +307,7 @@ def run(pile: str, repeats: int, settle: int) -> dict:
     t_geo = _cpu_per_call(_pairs_geometry_only, lambda: (n_pairs, pair_i, pair_j, elem_pos, elem_radius,
                                                           elem_body, pos, vel, vel_pred, w_half, w_pred,
                                                           g_out, g_delta), repeats)
-    t_law = _cpu_per_call(_law_only, lambda: (g_delta, sim.pair_table[0, 0], np.zeros((n_pairs, 3)), dt),
+    t_law = _cpu_per_call(_law_only, lambda: (g_delta, sim.pair_table[0, 0], np.zeros((n_pairs, 4)), dt),
                           repeats)
     out["pair_forces_parts_us"] = {"geometry_and_point_velocities": 1e6 * t_geo,
                                    "normal_tangential_energy": 1e6 * t_law,

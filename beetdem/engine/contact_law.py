@@ -9,7 +9,11 @@ signature each (the LIGGGHTS pattern ``hertz tangential history rolling_friction
   β = ln e / √(ln² e + π²).
 * tangential — Mindlin no-slip spring with history: Ft = −St δt, St = 8 G* √(R* δ),
   Ft^d = −2 √(5/6) β √(St m*) vt, Coulomb |Ft| ≤ μs |Fn| with the history scaled
-  back on sliding (LAMMPS/LIGGGHTS ``tangential history``).
+  back on sliding (LAMMPS/LIGGGHTS ``tangential history``).  Beyond the EDEM help
+  (which states only Ft = −St δt): the history turns with the pair's spin about n,
+  is shortened by St_old/St when St rises (no force jump, no energy from a growing
+  overlap; Di Renzo & Di Maio 2005, Thornton et al. 2011), and the Coulomb reset
+  never lengthens it — see :func:`tangential_mindlin`.
 * rolling — ``cdt`` (EDEM standard, type A, Sakaguchi 1993): τ_i = −μr |Fn| R_i ω̂_i,
   applied per body by the integrator (:mod:`beetdem.engine.integrate`) so that it
   can never reverse a spin within one step; ``epsd`` (type C, Ai et al. 2011,
@@ -88,20 +92,42 @@ def normal_hertz(delta, vn, rstar, mstar, estar, beta, clip):
 
 
 @kernel
-def tangential_mindlin(nx, ny, nz, vtx, vty, vtz, utx, uty, utz, hist, delta, rstar,
+def tangential_mindlin(nx, ny, nz, vtx, vty, vtz, utx, uty, utz, spin_n, hist, delta, rstar,
                        mstar, gstar, beta, mu_s, fn_total, dt):
     """Tangential force (3-vector) with a history spring, updated in place.
 
-    ``hist`` holds the tangential displacement δt [m]; it is first rotated into
-    the current tangent plane (magnitude kept), then incremented by u_t·dt with
-    u_t the mid-step tangential velocity; v_t (end-of-step prediction) drives the
-    dashpot.  The trial force −St δt − γt v_t (spring plus dashpot) is compared with
-    μs|Fn|; on sliding it is scaled to μs|Fn| and δt scaled back so that the spring
-    alone carries the capped force, δt = −Ft/St.  (LAMMPS instead keeps the dashpot
-    in the spring, δt = −(Ft + γt v_t)/St; where the dashpot exceeds μs|Fn|, as at the
-    start of every impact, that spring points the wrong way and the next steps' friction
-    pushes along the slip — gross-sliding impacts then lose ~15 % of μ∫|Fn| dt.)
-    Returns (ftx, fty, ftz, elastic_energy).
+    ``hist`` holds the tangential displacement δt [m] in hist[0:3] and the
+    tangential stiffness St [N/m] of the step that stored it in hist[3]
+    (0 for a new contact).  One step:
+
+    1. carry δt into the current tangent plane: project it onto the plane and
+       restore its magnitude, then rotate it about n by the pair's mean spin,
+       δt ← R_n(spin_n·dt) δt with spin_n = ½(ω_i + ω_j)·n [rad/s] (a wall
+       contributes its own angular velocity), so that the spring follows a rigid
+       rotation of the pair (objectivity; Thornton et al. 2011, §2.3;
+       Luding 2008, Granul. Matter 10:235);
+    2. if the stiffness rose since the stored step (St > St_old, the overlap grew),
+       shorten δt by St_old/St so that the spring force St·δt does not jump; if it
+       fell, keep δt, so the force falls with the contact area (Di Renzo & Di Maio
+       2005, Chem. Eng. Sci. 60:1303; Thornton et al. 2011, Powder Technol.
+       210:189, "loading" vs "unloading" of the tangential spring).  The plain total
+       form Ft = −St(δn)·δt of the EDEM help would instead create the energy
+       ½|δt|²·ΔSt without work whenever the overlap grows under a loaded spring;
+    3. increment δt by u_t·dt with u_t the mid-step tangential velocity; v_t
+       (end-of-step prediction) drives the dashpot;
+    4. the trial force −St δt − γt v_t (spring plus dashpot) is compared with μs|Fn|;
+       on sliding it is scaled to μs|Fn| and the spring is reset towards δt = −Ft/St
+       (the spring alone carrying the capped force) but never lengthened: if
+       |Ft|/St exceeds the trial |δt| (the dashpot makes up part of the cap, as at
+       the start of a frictional impact) δt keeps its trial length and only takes
+       the direction of −Ft.  A reset that lengthened the spring would store
+       energy that no force did work for.
+
+    (LAMMPS instead keeps the dashpot in the spring, δt = −(Ft + γt v_t)/St; where the
+    dashpot exceeds μs|Fn|, as at the start of every impact, that spring points the wrong
+    way and the next steps' friction pushes along the slip — gross-sliding impacts then
+    lose ~15 % of μ∫|Fn| dt.)
+    Returns (ftx, fty, ftz, elastic_energy) with elastic energy ½ St |δt|² [J].
     """
     hx, hy, hz = hist[0], hist[1], hist[2]
     mag0 = math.sqrt(hx * hx + hy * hy + hz * hz)
@@ -115,10 +141,26 @@ def tangential_mindlin(nx, ny, nz, vtx, vty, vtz, utx, uty, utz, hist, delta, rs
         hx *= s
         hy *= s
         hz *= s
+        ang = spin_n * dt
+        if ang != 0.0:  # Rodrigues for a vector normal to the axis: h cos a + (n × h) sin a
+            ca = math.cos(ang)
+            sa = math.sin(ang)
+            cx = ny * hz - nz * hy
+            cy = nz * hx - nx * hz
+            cz = nx * hy - ny * hx
+            hx = hx * ca + cx * sa
+            hy = hy * ca + cy * sa
+            hz = hz * ca + cz * sa
+    st = 8.0 * gstar * math.sqrt(rstar * delta)
+    st_old = hist[3]
+    if st_old > 0.0 and st > st_old:  # loading: keep the spring force, not the displacement
+        s = st_old / st
+        hx *= s
+        hy *= s
+        hz *= s
     hx += utx * dt
     hy += uty * dt
     hz += utz * dt
-    st = 8.0 * gstar * math.sqrt(rstar * delta)
     gamma_t = -2.0 * math.sqrt(5.0 / 6.0) * beta * math.sqrt(st * mstar)
     fx = -st * hx - gamma_t * vtx
     fy = -st * hy - gamma_t * vty
@@ -130,13 +172,19 @@ def tangential_mindlin(nx, ny, nz, vtx, vty, vtz, utx, uty, utz, hist, delta, rs
         fx *= ratio
         fy *= ratio
         fz *= ratio
-        if st > 0.0:  # the spring alone carries the capped force (history scaled back)
-            hx = -fx / st
-            hy = -fy / st
-            hz = -fz / st
+        if st > 0.0:  # the spring alone carries the capped force, but is never lengthened
+            trial = math.sqrt(hx * hx + hy * hy + hz * hz)
+            reset = fmax / st
+            s = -1.0 / st
+            if reset > trial:
+                s *= trial / reset
+            hx = s * fx
+            hy = s * fy
+            hz = s * fz
     hist[0] = hx
     hist[1] = hy
     hist[2] = hz
+    hist[3] = st
     energy = 0.5 * st * (hx * hx + hy * hy + hz * hz)
     return fx, fy, fz, energy
 
@@ -191,14 +239,16 @@ def rolling_epsd(nx, ny, nz, wx, wy, wz, px, py, pz, rhist, sn, rstar, mu_r, eta
 
 @kernel
 def resolve_contact(params, clip, dt, nx, ny, nz, delta, rstar, mstar, inertia_r,
-                    uhx, uhy, uhz, vpx, vpy, vpz, whx, why, whz, wpx, wpy, wpz,
+                    uhx, uhy, uhz, vpx, vpy, vpz, whx, why, whz, wpx, wpy, wpz, spin_n,
                     hist, rhist, arm_i, arm_j):
     """The one compositor: normal, then tangential, then rolling sub-model.
 
     params: one row of the pair table; n points from partner j to body i;
     uh* / vp*: relative velocity of i's contact point w.r.t. j's, mid-step and
     predicted end-of-step; wh* / wp*: the same for relative angular
-    velocity.  arm_i / arm_j: distance contact point → centre of mass of each
+    velocity; spin_n: the pair's mean spin about n, ½(ω_i + ω_j)·n [rad/s] (a wall
+    counts with its own angular velocity), which turns the tangential spring;
+    hist: δt and the stiffness that stored it (4 floats).  arm_i / arm_j: distance contact point → centre of mass of each
     body (arm_j = 0 for a wall).
     Returns (fx, fy, fz, mx, my, mz, roll_i, roll_j, energy): force on i, epsd
     rolling torque on i (j gets −M), cdt rolling torque magnitudes of each body,
@@ -210,7 +260,7 @@ def resolve_contact(params, clip, dt, nx, ny, nz, delta, rstar, mstar, inertia_r
     un_h = uhx * nx + uhy * ny + uhz * nz
     ftx, fty, ftz, e_t = tangential_mindlin(
         nx, ny, nz, vpx - vn_p * nx, vpy - vn_p * ny, vpz - vn_p * nz,
-        uhx - un_h * nx, uhy - un_h * ny, uhz - un_h * nz, hist, delta, rstar,
+        uhx - un_h * nx, uhy - un_h * ny, uhz - un_h * nz, spin_n, hist, delta, rstar,
         mstar, params[P_GSTAR], params[P_BETA], params[P_MUS], fn, dt)
     mx = 0.0
     my = 0.0

@@ -45,6 +45,7 @@ def pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, 
         d = math.sqrt(rx * rx + ry * ry + rz * rz)
         delta = elem_radius[i] + elem_radius[j] - d
         if delta <= 0.0 or d == 0.0:
+            hist[p, 3] = 0.0
             for c in range(3):
                 hist[p, c] = 0.0
                 rhist[p, c] = 0.0
@@ -70,12 +71,14 @@ def pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, 
         ij = _mean_inertia(inertia, bj)
         arm_i = math.sqrt((cpx - pos[bi, 0])**2 + (cpy - pos[bi, 1])**2 + (cpz - pos[bi, 2])**2)
         arm_j = math.sqrt((cpx - pos[bj, 0])**2 + (cpy - pos[bj, 1])**2 + (cpz - pos[bj, 2])**2)
+        spin_n = 0.5 * ((w_half[bi, 0] + w_half[bj, 0]) * nx + (w_half[bi, 1] + w_half[bj, 1]) * ny
+                        + (w_half[bi, 2] + w_half[bj, 2]) * nz)
         fx, fy, fz, mx, my, mz, roll_i, roll_j, energy = resolve_contact(
             pair_table[body_mat[bi], body_mat[bj]], clip, dt, nx, ny, nz, delta, rstar, mstar,
             ii * ij / (ii + ij), ux - qx, uy - qy, uz - qz, vx - sx, vy - sy, vz - sz,
             w_half[bi, 0] - w_half[bj, 0], w_half[bi, 1] - w_half[bj, 1],
             w_half[bi, 2] - w_half[bj, 2], w_pred[bi, 0] - w_pred[bj, 0],
-            w_pred[bi, 1] - w_pred[bj, 1], w_pred[bi, 2] - w_pred[bj, 2],
+            w_pred[bi, 1] - w_pred[bj, 1], w_pred[bi, 2] - w_pred[bj, 2], spin_n,
             hist[p], rhist[p], arm_i, arm_j)
         out_force[p, 0], out_force[p, 1], out_force[p, 2] = fx, fy, fz
         out_torque[p, 0], out_torque[p, 1], out_torque[p, 2] = mx, my, mz
@@ -286,13 +289,15 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
             cpx, cpy, cpz = cx - a * nx, cy - a * ny, cz - a * nz
             key = new_i[e, k, 0]
             w = new_i[e, k, 1]
-            hist = new_f[e, k, 15:18]
-            rhist = new_f[e, k, 18:21]
+            hist = new_f[e, k, 15:19]
+            rhist = new_f[e, k, 19:22]
+            hist[3] = 0.0
             for c in range(3):
                 hist[c] = 0.0
                 rhist[c] = 0.0
             for s in range(slot_n[e]):
                 if slot_key[e, s] == key and slot_wall[e, s] == w:
+                    hist[3] = slot_hist[e, s, 3]
                     for c in range(3):
                         hist[c] = slot_hist[e, s, c]
                         rhist[c] = slot_rhist[e, s, c]
@@ -310,6 +315,8 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
                 _mean_inertia(inertia, b), ux - sx, uy - sy, uz - sz, vx - sx, vy - sy, vz - sz,
                 w_half[b, 0] - kin[3], w_half[b, 1] - kin[4], w_half[b, 2] - kin[5],
                 w_pred[b, 0] - kin[3], w_pred[b, 1] - kin[4], w_pred[b, 2] - kin[5],
+                0.5 * ((w_half[b, 0] + kin[3]) * nx + (w_half[b, 1] + kin[4]) * ny
+                       + (w_half[b, 2] + kin[5]) * nz),
                 hist, rhist, arm, 0.0)
             new_f[e, k, 4], new_f[e, k, 5], new_f[e, k, 6] = cpx, cpy, cpz
             new_f[e, k, 7], new_f[e, k, 8], new_f[e, k, 9] = fx, fy, fz
@@ -320,12 +327,13 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
             slot_key[e, k] = new_i[e, k, 0]
             slot_wall[e, k] = new_i[e, k, 1]
             slot_delta[e, k] = new_f[e, k, 0]
+            slot_hist[e, k, 3] = new_f[e, k, 18]
             for c in range(3):
                 slot_cp[e, k, c] = new_f[e, k, 4 + c]
                 slot_force[e, k, c] = new_f[e, k, 7 + c]
                 slot_torque[e, k, c] = new_f[e, k, 10 + c]
                 slot_hist[e, k, c] = new_f[e, k, 15 + c]
-                slot_rhist[e, k, c] = new_f[e, k, 18 + c]
+                slot_rhist[e, k, c] = new_f[e, k, 19 + c]
             slot_roll[e, k] = new_f[e, k, 13]
             slot_energy[e, k] = new_f[e, k, 14]
         for k in range(n_new, slot_n[e]):

@@ -6,7 +6,8 @@ parallel passes (count, fill) in a fixed order, so the list is identical for
 any thread count.  The pair arrays have a capacity with headroom; a build that
 needs more returns the required size and changes nothing, and Python grows the
 arrays.  Tangential and rolling history of pairs that survive a rebuild is
-carried over by looking j up in i's old row.  A column index (the pairs in
+carried over by looking j up in i's old row (the tangential history is 4 floats:
+δt and the stiffness that stored it, :func:`contact_law.tangential_mindlin`).  A column index (the pairs in
 which an element is j) is built serially for the per-body reduction.
 """
 
@@ -59,11 +60,13 @@ def _carry_history(row_start, pair_j, old_row_start, old_pair_j, old_hist, old_r
     for i in prange(n):
         for p in range(row_start[i], row_start[i + 1]):
             j = pair_j[p]
+            hist[p, 3] = 0.0
             for c in range(3):
                 hist[p, c] = 0.0
                 rhist[p, c] = 0.0
             for q in range(old_row_start[i], old_row_start[i + 1]):
                 if old_pair_j[q] == j:
+                    hist[p, 3] = old_hist[q, 3]
                     for c in range(3):
                         hist[p, c] = old_hist[q, c]
                         rhist[p, c] = old_rhist[q, c]

@@ -156,11 +156,11 @@ class Simulation:
         self.slot_n = np.zeros(ne, np.int64)
         self.slot_key = np.full((ne, S), _c.EMPTY_KEY, np.int64)
         self.slot_wall = np.full((ne, S), -1, np.int64)
-        self.slot_hist, self.slot_rhist = np.zeros((ne, S, 3)), np.zeros((ne, S, 3))
+        self.slot_hist, self.slot_rhist = np.zeros((ne, S, 4)), np.zeros((ne, S, 3))
         self.slot_force, self.slot_torque, self.slot_cp = (np.zeros((ne, S, 3)) for _ in range(3))
         self.slot_roll, self.slot_delta, self.slot_energy = (np.zeros((ne, S)) for _ in range(3))
         self._cand_f, self._cand_i = np.zeros((ne, C, 7)), np.zeros((ne, C, 4), np.int64)
-        self._new_f, self._new_i = np.zeros((ne, S, 21)), np.zeros((ne, S, 2), np.int64)
+        self._new_f, self._new_i = np.zeros((ne, S, 22)), np.zeros((ne, S, 2), np.int64)
         self._overflow = np.zeros(ne, np.int64)
 
     # ---- one step -----------------------------------------------------------------------
@@ -193,7 +193,7 @@ class Simulation:
         cap = max(int(capacity), 16)
         self.pair_i, self.pair_j = np.zeros(cap, np.int64), np.zeros(cap, np.int64)
         self.col_pair = np.zeros(cap, np.int64)
-        self.pair_hist, self.pair_rhist = np.zeros((cap, 3)), np.zeros((cap, 3))
+        self.pair_hist, self.pair_rhist = np.zeros((cap, 4)), np.zeros((cap, 3))
         self.pair_force, self.pair_torque, self.pair_cp = (np.zeros((cap, 3)) for _ in range(3))
         self.pair_roll, self.pair_delta, self.pair_energy = np.zeros((cap, 2)), np.zeros(cap), np.zeros(cap)
         if old is not None:
@@ -350,8 +350,8 @@ class Simulation:
         return {
             "pair_i": self.pair_i[live], "pair_j": self.pair_j[live],
             "pair_overlap": self.pair_delta[live], "pair_force": self.pair_force[live],
-            "pair_point": self.pair_cp[live], "pair_history": self.pair_hist[live],
+            "pair_point": self.pair_cp[live], "pair_history": self.pair_hist[live, :3],
             "wall_element": elem, "wall_index": self.slot_wall[elem, slot],
             "wall_overlap": self.slot_delta[elem, slot], "wall_force": self.slot_force[elem, slot],
-            "wall_point": self.slot_cp[elem, slot], "wall_history": self.slot_hist[elem, slot],
+            "wall_point": self.slot_cp[elem, slot], "wall_history": self.slot_hist[elem, slot, :3],
         }

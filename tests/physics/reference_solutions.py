@@ -441,6 +441,88 @@ def oblique_impact_on_plane(radius: float, mass: float, e_star: float, g_star: f
                          spin_ratio=r * w_end / (mu * (1.0 + vn_end / vn0) * vn0), n_slip_phases=phases)
 
 
+def oblique_impact_thornton(radius: float, mass: float, e_star: float, g_star: float, vn0: float,
+                            ut0: float, omega0: float, e: float, mu: float,
+                            inertia_factor: float = 0.4, clip_attractive: bool = False,
+                            steps_per_contact: int = 40000) -> ObliqueImpact:
+    """Oblique sphere–plane impact with the tangential spring of Thornton et al. (2011),
+    by a fine-step scalar integration (the dt → 0 limit is approached at first order).
+
+    Normal law and damping as :func:`oblique_impact_on_plane`.  Tangential law
+    (Di Renzo & Di Maio 2005, Chem. Eng. Sci. 60:1303; Thornton, Cummins & Cleary 2011,
+    Powder Technol. 210:189): the spring force Fs = −St δt with St = 8 G* √(R* δn);
+    while St rises (loading) the spring force is kept and only incremented,
+    dFs = −St vc dt, i.e. δt is shortened by St_old/St before the increment; while it
+    falls δt is kept and Fs falls with St.  The trial force Fs − c_t vc is capped at
+    μ|Fn|; on sliding the spring is reset to carry the capped force alone,
+    δt = −Ft/St, but never lengthened: |δt| ≤ its trial length.  (The hybrid
+    stick/slip ODE of :func:`oblique_impact_on_plane` would need two more modes for
+    this law — a spring charging while sliding and one pinned at the cap — so the
+    law is integrated step by step instead, at ``steps_per_contact`` steps per
+    elastic contact time: semi-implicit Euler, forces from the state at the start of
+    the step, velocities then position.  Its convergence is checked in
+    test_reference_solutions.py.)  One-dimensional: tangential motion along x, spin
+    about y, lever arm r.  Fields as :class:`ObliqueImpact`; ``n_slip_phases``
+    counts the entries into sliding (a step whose trial force exceeds the cap while
+    the contact point moves against the force)."""
+    r, m = _positive("radius", radius), _positive("mass", mass)
+    e_star, g_star, vn0 = _positive("e_star", e_star), _positive("g_star", g_star), _positive("vn0", vn0)
+    k_i = _positive("inertia_factor", inertia_factor)
+    mu = float(mu)
+    if not mu >= 0 or not math.isfinite(mu):
+        raise ValueError(f"friction coefficient mu must be >= 0 and finite, got {mu!r}")
+    if int(steps_per_contact) < 100:
+        raise ValueError(f"steps_per_contact must be >= 100, got {steps_per_contact!r}")
+    inertia = k_i * m * r * r
+    k_n, c_n = _normal_coefficients(e_star, r, m, e)
+    s_t0 = 8.0 * g_star * math.sqrt(r)
+    c_t0 = 2.0 * SQRT_5_6 * (-edem_beta(e)) * math.sqrt(s_t0 * m)
+    t_c = hertz_elastic_impact(e_star, r, m, vn0).duration
+    dt = t_c / int(steps_per_contact)
+    d, dd, u, w = 0.0, vn0, ut0, omega0      # overlap, its rate (approach > 0), u, ω
+    dt_hist, st_old = 0.0, 0.0
+    imp, abs_imp, t, slips, sliding = 0.0, 0.0, 0.0, 0, False
+    d = dd * dt
+    while d > 0.0:
+        if t > 20.0 * t_c:
+            raise RuntimeError("oblique impact did not end within 20 contact times")
+        fn = k_n * d**1.5 + c_n * d**0.25 * dd
+        if clip_attractive and fn < 0.0:
+            fn = 0.0
+        st = s_t0 * math.sqrt(d)
+        vc = u - r * w
+        if st_old > 0.0 and st > st_old:
+            dt_hist *= st_old / st
+        dt_hist += vc * dt
+        ft = -st * dt_hist - c_t0 * d**0.25 * vc
+        cap = mu * abs(fn)
+        slide_now = False
+        if abs(ft) > cap:
+            ft = math.copysign(cap, ft)
+            slide_now = ft * vc < 0.0
+            dt_hist = -math.copysign(min(cap / st, abs(dt_hist)), ft)
+        if slide_now and not sliding:
+            slips += 1
+        sliding = slide_now
+        st_old = st
+        dd -= fn / m * dt
+        u += ft / m * dt
+        w -= r * ft / inertia * dt
+        imp += fn * dt
+        abs_imp += abs(fn) * dt
+        d += dd * dt
+        t += dt
+    vn_end = -dd
+    kappa = maw_stiffness_ratio(e_star, g_star)
+    vc0, vc_end = ut0 - r * omega0, u - r * w
+    return ObliqueImpact(vn_rebound=vn_end, u_rebound=u, omega_rebound=w, vc_rebound=vc_end,
+                         duration=t, normal_impulse=imp, abs_normal_impulse=abs_imp,
+                         theta1=kappa * vc0 / (mu * vn0) if mu > 0 else math.inf,
+                         theta2=kappa * vc_end / (mu * vn_end) if mu > 0 else math.inf,
+                         spin_ratio=r * w / (mu * (1.0 + vn_end / vn0) * vn0) if mu > 0 else math.inf,
+                         n_slip_phases=slips)
+
+
 def oblique_impact_sweep(angles_rad, speed: float, **kwargs) -> list[ObliqueImpact]:
     """Chung & Ooi (2011) test 4 layout: constant resultant speed [m/s], no initial spin,
     incident angle θ from the normal: vn0 = v cos θ, ut0 = v sin θ.  ``kwargs`` go to

@@ -1,8 +1,12 @@
 """Oblique impacts of a sphere on a rigid plate: the engine against the stick/slip ODE.
 
-Reference: tests/physics/reference_solutions.py ``oblique_impact_on_plane`` (DOP853, hybrid
-stick/slip, Coulomb cap on spring + dashpot with the spring carrying the capped force while
-sliding — the engine's variant), and the rigid-body gross-sliding closed form.  The three
+Reference: tests/physics/reference_solutions.py ``oblique_impact_thornton`` (a fine-step
+scalar integration, 40,000 steps per contact, of the engine's tangential law: Coulomb cap on
+spring + dashpot, the spring reset to carry the capped force but never lengthened, and the
+Di Renzo & Di Maio / Thornton et al. (2011) loading rule — the spring force is kept, not the
+displacement, while the overlap grows), and the rigid-body gross-sliding closed form.  (The
+hybrid DOP853 ODE ``oblique_impact_on_plane`` integrates the plain total form Ft = −St(δn)δt,
+which the engine no longer uses.)  The three
 sweeps are the layouts of Chung & Ooi (2011, Granular Matter 13:643) sphere–plane tests
 4–6: constant resultant speed at varying incidence, constant normal speed with varying
 tangential speed, and constant normal speed with varying spin.  Results are compared in
@@ -53,7 +57,7 @@ def _impact(vn0, ut0, omega0, material=STIFF_BEET, clip=False):
     sim = Simulation(sc, dt=dt, clip_normal=clip)
     sim.run(3 * t_c)
     assert es.wall_contact_totals(sim)[0] == 0
-    ref = rs.oblique_impact_on_plane(r, tpl.mass, e_star, g_star, vn0, ut0, omega0, E_REST, MU,
+    ref = rs.oblique_impact_thornton(r, tpl.mass, e_star, g_star, vn0, ut0, omega0, E_REST, MU,
                                      clip_attractive=clip)
     return (sim.vel[0, 2], sim.vel[0, 0], sim.omega[0, 1]), ref, rs.maw_stiffness_ratio(e_star, g_star)
 

@@ -196,6 +196,51 @@ def test_per_step_algorithm_converges_to_the_oblique_ode(theta, coulomb):
     assert errs[1] < 0.6 * errs[0] or errs[1] < 1e-6  # first-order scheme closing in
 
 
+# ----------------------------------------------------------------------------- Thornton spring
+def _thornton(theta_deg, n=40000, e=0.5, mu=0.3, **kw):
+    a = math.radians(theta_deg)
+    return rs.oblique_impact_thornton(R, MASS, E_BEET_STEEL, G_BEET_STEEL, 2.0 * math.cos(a),
+                                      2.0 * math.sin(a), 0.0, e, mu, steps_per_contact=n, **kw)
+
+
+@pytest.mark.parametrize("theta", [5.0, 20.0, 45.0])
+def test_thornton_per_step_reference_is_settled_at_40000_steps_per_contact(theta):
+    """10,000 → 20,000 → 40,000 steps per contact change the rebound by < 1e-4 of the
+    friction impulse scale μ(1+e)vn0 (the engine is compared at 1e-2 of it).  The
+    change is not cleanly halved per doubling: each slip onset and end is quantised to
+    one step, a ~1e-5 jitter."""
+    runs = [_thornton(theta, n) for n in (10000, 20000, 40000)]
+    scale = 0.3 * 1.5 * 2.0 * math.cos(math.radians(theta))
+    for a, b in zip(runs, runs[1:]):
+        assert abs(b.u_rebound - a.u_rebound) < 1e-4 * scale
+        assert R * abs(b.omega_rebound - a.omega_rebound) < 1e-4 * scale
+
+
+@pytest.mark.parametrize("theta", [5.0, 45.0])
+def test_thornton_reference_normal_motion_is_the_normal_impact(theta):
+    a = math.radians(theta)
+    res = _thornton(theta)
+    normal = rs.damped_hertz_normal_impact(E_BEET_STEEL, R, MASS, 2.0 * math.cos(a), 0.5)
+    assert res.vn_rebound / (2.0 * math.cos(a)) == pytest.approx(normal.restitution, rel=1e-4)
+
+
+@pytest.mark.parametrize("theta", [5.0, 20.0, 80.0])
+def test_thornton_reference_conserves_angular_momentum_about_the_contact_point(theta):
+    res = _thornton(theta)
+    u0 = 2.0 * math.sin(math.radians(theta))
+    inertia = 0.4 * MASS * R**2
+    assert MASS * R * res.u_rebound + inertia * res.omega_rebound == pytest.approx(MASS * R * u0, rel=1e-9)
+
+
+def test_thornton_reference_gross_sliding_matches_the_total_form_ode():
+    """In gross sliding the spring never holds the force, so both tangential laws give
+    the friction impulse μ∫|Fn|dt of the ODE."""
+    res, ode = _thornton(80.0), _oblique(80.0)
+    assert res.n_slip_phases == 1
+    assert res.u_rebound == pytest.approx(ode.u_rebound, rel=1e-4)
+    assert res.omega_rebound == pytest.approx(ode.omega_rebound, rel=1e-4)
+
+
 # ----------------------------------------------------------------------------- closed forms
 def test_bounce_heights_reproduce_paper_eq1():
     # Section 2.2.1: H0 = 450 mm gave H1 = 108.84 mm, e = 0.492 (e = sqrt(H1/H0), Eq. 1)

@@ -65,17 +65,21 @@ def contact_inputs(draw, max_speed=10.0, max_spin=200.0, max_delta=1e-2, min_del
         mstar=draw(log_uniform(1e-3, 10.0)), inertia_r=draw(log_uniform(1e-8, 1e-1)),
         uh=draw(vectors(max_speed)), vp=draw(vectors(max_speed)),
         wh=draw(vectors(max_spin)), wp=draw(vectors(max_spin)),
-        hist=draw(vectors(1e-2)), rhist=draw(vectors(1.0)),
+        hist=draw(vectors(1e-2)), st_old=draw(st.one_of(st.just(0.0), log_uniform(1e2, 1e10))),
+        rhist=draw(vectors(1.0)),
         arm_i=draw(log_uniform(1e-3, 0.2)), arm_j=draw(st.one_of(st.just(0.0), log_uniform(1e-3, 0.2))))
 
 
 def call_resolve(params, clip, c):
-    hist = np.array(c["hist"], float)
+    """The tangential history is δt plus the stiffness St_old that stored it (4 floats);
+    the pair's spin about n is the relative spin's component here (any value is valid)."""
+    hist = np.array([*c["hist"], c.get("st_old", 0.0)], float)
     rhist = np.array(c["rhist"], float)
+    spin_n = float(np.dot(c["wh"], c["n"]))
     out = resolve_contact(params, clip, c["dt"], *c["n"], c["delta"], c["rstar"], c["mstar"],
-                          c["inertia_r"], *c["uh"], *c["vp"], *c["wh"], *c["wp"], hist, rhist,
-                          c["arm_i"], c["arm_j"])
-    return np.array(out), hist, rhist
+                          c["inertia_r"], *c["uh"], *c["vp"], *c["wh"], *c["wp"], spin_n, hist,
+                          rhist, c["arm_i"], c["arm_j"])
+    return np.array(out), hist[:3], rhist
 
 
 # ----------------------------------------------------------------------------- Coulomb
@@ -129,7 +133,7 @@ class PairKernel:
         self.mass = 4.0 / 3.0 * math.pi * self.radii**3 * BEET.density
         self.inertia = np.repeat((0.4 * self.mass * self.radii**2)[:, None], 3, axis=1)
         self.table = table
-        self.hist = np.zeros((1, 3))
+        self.hist = np.zeros((1, 4))      # δt [m] and the stiffness that stored it [N/m]
         self.rhist = np.zeros((1, 3))
         self.force, self.torque, self.cp = np.zeros((1, 3)), np.zeros((1, 3)), np.zeros((1, 3))
         self.roll, self.delta, self.energy = np.zeros((1, 2)), np.zeros(1), np.zeros(1)
@@ -158,7 +162,8 @@ def test_no_force_without_overlap(n, gap, vel, omega, hist, rhist, epsd):
     no force, torque, rolling resistance or elastic energy on each other, whatever
     their velocities and whatever history the pair carried; the history is cleared."""
     k = PairKernel(table=TABLE_EPSD if epsd else TABLE)
-    k.hist[0], k.rhist[0] = hist, rhist
+    k.hist[0, :3], k.rhist[0] = hist, rhist
+    k.hist[0, 3] = 1e5
     pos = np.array([0.5 * (2 * R_BEET + gap) * n, -0.5 * (2 * R_BEET + gap) * n]) + 0.3
     while _kernel_distance(pos) < 2 * R_BEET:     # undo round-off that would make an overlap
         pos[0] = np.nextafter(pos[0], pos[0] + n)
@@ -183,14 +188,14 @@ def _loaded_then_rotated(n0, load_velocity, delta, axis, total_angle, n_steps, d
     for _ in range(10):                                  # tangential loading
         k(pos0, np.array([0.5 * u, -0.5 * u]), np.zeros((2, 3)), dt)
     k(pos0, np.zeros((2, 3)), np.zeros((2, 3)), dt)      # at rest: force = spring only
-    h0, f0 = k.hist[0].copy(), k.force[0].copy()
+    h0, f0 = k.hist[0, :3].copy(), k.force[0].copy()
     omega = unit(axis) * total_angle / (n_steps * dt)
     for s in range(1, n_steps + 1):
         rot = rotation_matrix(axis, total_angle * s / n_steps)
         pos = centre + (pos0 - centre) @ rot.T
         k(pos, np.cross(omega, pos - centre), np.array([omega, omega]), dt)
     rot = rotation_matrix(axis, total_angle)
-    return h0, k.hist[0].copy(), f0, k.force[0].copy(), rot, np.asarray(n0)
+    return h0, k.hist[0, :3].copy(), f0, k.force[0].copy(), rot, np.asarray(n0)
 
 
 def _tangent(n, a):
@@ -201,14 +206,25 @@ def _tangent(n, a):
     return math.cos(a) * e1 + math.sin(a) * e2
 
 
+# Magnitude of the carried spring.  Carrying it (projection, rescaling, rotation about n)
+# keeps |δt| to round-off, but the loading rule shortens δt by St_old/St whenever St
+# rises (tangential_mindlin, step 2), and under a rigid rotation the recomputed overlap
+# still jitters by round-off: coordinates |x| ≤ 0.5 m carry ≤ ~4 eps|x| each, so the
+# centre distance and δ err by ≤ 8 eps|x|, and St ∝ √δ rises by ≤ 4 eps|x|/δ in a step.
+# Over ≤ 200 steps at δ ≥ 5e-4 m that ratchet shortens δt by ≤ 1.8e-10 of its length
+# (observed 1.2e-12 after 61 steps at δ = 5e-4 m) — nine orders below the ~θ error of
+# a spring left behind.
+MAGNITUDE_TOL = 1e-12 + 200 * 4 * np.finfo(float).eps * 0.5 / 5e-4
+
+
 def _check_followed(h0, h1, f0, f1, rot, n0, step_angle, total_angle):
     # The spring is carried by projection onto the new tangent plane and rescaling
-    # (magnitude exact); the projection shortens the component rotated out of the
+    # (magnitude exact up to MAGNITUDE_TOL); the projection shortens the component rotated out of the
     # plane by cos(α) per step of angle α, a direction error ≤ α²/4 per step, so
     # ≤ θα/4 after the whole rotation θ: the bound θα/2 has a factor 2 of margin and
     # vanishes as the step is refined.  A spring left behind errs by ~θ.
     bound = 0.5 * total_angle * step_angle
-    assert abs(np.linalg.norm(h1) / np.linalg.norm(h0) - 1.0) < 1e-12
+    assert abs(np.linalg.norm(h1) / np.linalg.norm(h0) - 1.0) < MAGNITUDE_TOL
     assert np.linalg.norm(h1 - rot @ h0) <= bound * np.linalg.norm(h0)
     n1 = rot @ n0
     ft0 = f0 - (f0 @ n0) * n0
@@ -231,12 +247,6 @@ def test_tangential_spring_follows_rigid_rotation_about_a_tangent_axis(
     _check_followed(h0, h1, f0, f1, rot, n0, total_angle / n_steps, total_angle)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "engine defect (contact_law.tangential_mindlin): the tangential history is only projected "
-    "onto the new tangent plane and rescaled; it is never rotated by the pair's spin about the "
-    "contact normal, so under a rigid rotation with a component Ω·n ≠ 0 the spring stays fixed "
-    "in space while the pair turns (error ≈ θ·|a·n|, not reduced by smaller steps); e.g. a "
-    "0.5 rad rigid twist about n leaves δt unrotated: |δt − Rδt0|/|δt0| = 0.49"))
 @settings(max_examples=10, deadline=None, phases=[Phase.explicit, Phase.generate])
 @example(n0=np.array([0.0, 0.0, 1.0]), load_dir=0.3, load=1e-2, delta=1e-3, axis=np.array([0.0, 0.0, 1.0]),
          total_angle=0.5, n_steps=50)

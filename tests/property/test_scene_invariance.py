@@ -164,17 +164,6 @@ def test_energy_between_contacts_never_increases(u, e, mu):
         assert energy[-1] < energy[0] - ENERGY_TOL * scale
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "engine defects in contact_law.tangential_mindlin, two sources: (1) the Coulomb 'scale back' "
-    "resets the history so that the spring alone carries the capped total force, δt = −Ft/St; when |St·δt'| < μs|Fn| < |St·δt' + γt·vt| "
-    "(the dashpot makes up the cap, as at the start of a frictional impact) this LENGTHENS the "
-    "spring, and ½St|δt|² grows without work (kernel: a 0.25 mJ trial spring becomes 3.95 mJ in "
-    "one step; a scratch copy that only ever shortens the spring removes most of the rise); "
-    "(2) the total form Ft = −St(δn)·δt raises force and stored energy by ½|δt|²·ΔSt "
-    "when the overlap grows while the spring is loaded, again without work (the rest of the rise "
-    "equals ∫½|δt|²dSt to 1e-9 J).  KE + PE + "
-    "elastic_energy() of a frictional 3-clump bounce rises by up to ~1 % of its energy, the "
-    "same at 0.2 and 0.0125 T_R; frictionless runs stay within 4e-6 J"))
 @settings(max_examples=6, deadline=None, phases=[Phase.explicit, Phase.generate])
 @example(u=[0.5] * 21, e=(0.5, 0.5), mu=(0.7, 0.7))
 @given(u=seeds, e=restitutions, mu=frictions)
