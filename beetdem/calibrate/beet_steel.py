@@ -15,9 +15,15 @@
    marked ``extension``) and the fit uses all rows; the paper's rows stay in
    the comparison with the paper.
 4. **Validation** at the calibrated value, every other setting as in its
-   sweep: drop at H0 = 400, 450, 500 mm × 3 replicates (seeds 1000…),
-   3 sliding runs, 5 rolling runs; relative errors (Eq. 5) against the
-   measured means.
+   sweep: drop at H0 = 400, 450, 500 mm, sliding, rolling, each with
+   :class:`ValidationRuns` independent replicates (seeds 1000, 1001, …; default
+   :data:`VALIDATION_RUNS` = 40 per height, 3, 150; the paper ran 3 per height,
+   3 and 5: :data:`PAPER_VALIDATION_RUNS`); relative
+   errors (Eq. 5) of the means against the measured means, each mean reported
+   with its standard error s/√n so a reader sees whether a 2 % claim is
+   resolvable (``reference/regenerated/drop_study_replicates.csv`` and
+   ``roll_study_replicates.csv`` hold the replicate spread at the calibrated
+   values that the default counts are chosen from).
 
 All runs go through :func:`beetdem.calibrate.runner.run_many`.
 """
@@ -35,11 +41,42 @@ from beetdem.reference import load_paper_table, quantities
 from beetdem.stats import QuadraticCurve, fit_quadratic, relative_error_pct
 
 __all__ = ["SWEEPS", "SweepSpec", "SweepTable", "BeetSteelCalibration", "run_sweep",
-           "calibrate_beet_steel", "measured_targets"]
+           "calibrate_beet_steel", "measured_targets", "ValidationRuns", "PAPER_VALIDATION_RUNS",
+           "VALIDATION_RUNS"]
 
 MAX_EXTENSION = 8
 REPLICATES = 5
 VALIDATION_SEED = 1000
+
+
+@dataclass(frozen=True)
+class ValidationRuns:
+    """Independent replicates of each validation experiment (seeds VALIDATION_SEED, +1, …).
+
+    drop   runs per drop height (400, 450, 500 mm)
+    slide  tilting-plate runs
+    roll   incline-rolling runs
+    """
+
+    drop: int = 3
+    slide: int = 3
+    roll: int = 5
+
+    def __post_init__(self):
+        for name in ("drop", "slide", "roll"):
+            n = getattr(self, name)
+            if not (isinstance(n, int) and n >= 2):
+                raise ValueError(f"validation runs for {name} must be an integer >= 2 "
+                                 f"(a standard error needs two), got {n!r}")
+
+
+PAPER_VALIDATION_RUNS = ValidationRuns(drop=3, slide=3, roll=5)   # Sections 3.1-3.3
+# beetdem's default: replicate std at the calibrated values, measured with 40 seeds per drop
+# height and 80 rolls (drop_study_replicates.csv, roll_study_replicates.csv): drop 11-13 mm
+# (CV 12-13 %), roll 75 mm (CV 12 %), slide 0.014 deg.  Standard error s/sqrt(n) of the mean:
+# roll 150 runs -> 0.9 % of 656.3 mm; drop 40 per height -> 1.8 % (1 % would need ~160 per
+# height, ~3x the whole pipeline's budget of 3 min on 2 cores); slide 3 runs -> 0.02 %.
+VALIDATION_RUNS = ValidationRuns(drop=40, slide=3, roll=150)
 
 
 @dataclass(frozen=True)
@@ -168,6 +205,7 @@ class ValidationRow:
     runs: tuple
     mean: float
     std: float
+    standard_error: float      # std / √n [unit]
     relative_error_pct: float
 
 
@@ -181,29 +219,32 @@ class BeetSteelCalibration:
 
 
 def run_validation(e: float, mu_s: float, mu_r: float, jobs=None, store=None,
-                   progress=True) -> list[ValidationRow]:
-    """The paper's validation runs at the calibrated values (see the module docstring)."""
+                   progress=True, runs: ValidationRuns = VALIDATION_RUNS) -> list[ValidationRow]:
+    """The validation runs at the calibrated values, ``runs`` replicates each (module docstring)."""
     rebound = load_paper_table("measured_rebound", ("drop_height_H0_mm", "rebound_mean_H1_mm"))
     targets = measured_targets()
-    seeds3, seeds5 = range(VALIDATION_SEED, VALIDATION_SEED + 3), range(VALIDATION_SEED, VALIDATION_SEED + 5)
+
+    def seeds(n):
+        return range(VALIDATION_SEED, VALIDATION_SEED + n)
+
     cases = []  # (experiment, fn, params list, response, scale, unit, measured, height, parameter, value)
     for h0_mm, h1_mm in zip(rebound["drop_height_H0_mm"], rebound["rebound_mean_H1_mm"]):
-        ps = [drop.DropParams(height=float(h0_mm) / 1e3, restitution=e, seed=s) for s in seeds3]
+        ps = [drop.DropParams(height=float(h0_mm) / 1e3, restitution=e, seed=s) for s in seeds(runs.drop)]
         cases.append((f"rebound_beet_steel_{int(h0_mm)}", drop.run_drop, ps, "rebound_height", 1e3,
                       "mm", float(h1_mm), float(h0_mm), "restitution", e))
     cases.append(("sliding_beet_steel", slide.run_slide,
-                  [slide.SlideParams(static_friction=mu_s, seed=s) for s in seeds3],
+                  [slide.SlideParams(static_friction=mu_s, seed=s) for s in seeds(runs.slide)],
                   "sliding_angle_deg", 1.0, "deg", targets["table3"], None, "static_friction", mu_s))
     cases.append(("rolling_beet_steel", roll.run_roll,
-                  [roll.RollParams(rolling_friction=mu_r, seed=s) for s in seeds5],
+                  [roll.RollParams(rolling_friction=mu_r, seed=s) for s in seeds(runs.roll)],
                   "rolling_distance", 1e3, "mm", targets["table4"], None, "rolling_friction", mu_r))
     rows = []
     for name, fn, ps, response, scale, unit, measured, h0, pname, pval in cases:
         res = run_many(fn, ps, jobs=jobs, store=store, progress=progress, label=name)
         vals = np.array([getattr(r, response) * scale for r in res])
-        mean = float(vals.mean())
+        mean, std = float(vals.mean()), float(vals.std(ddof=1))
         rows.append(ValidationRow(name, pname, float(pval), h0, measured, unit,
-                                  tuple(float(v) for v in vals), mean, float(vals.std(ddof=1)),
+                                  tuple(float(v) for v in vals), mean, std, std / math.sqrt(len(vals)),
                                   float(relative_error_pct(mean, measured))))
     return rows
 
@@ -219,8 +260,11 @@ def geometry_key() -> str:
     return h.hexdigest()[:12]
 
 
-def calibrate_beet_steel(jobs=None, store=None, progress=True) -> BeetSteelCalibration:
+def calibrate_beet_steel(jobs=None, store=None, progress=True,
+                         validation_runs: ValidationRuns = VALIDATION_RUNS) -> BeetSteelCalibration:
     """Sweeps, fits, inversion at the measured targets, and validation (Sections 3.1–3.3).
+
+    ``validation_runs``: replicates of each validation experiment (:class:`ValidationRuns`).
 
     ``store`` (a directory) is used through its sub-directory ``geometry-<key>``
     (:func:`geometry_key`), so runs made with other template files are never reused.
@@ -232,7 +276,7 @@ def calibrate_beet_steel(jobs=None, store=None, progress=True) -> BeetSteelCalib
     tables = {name: sweep_and_fit(spec, targets[name], jobs, store, progress)
               for name, spec in SWEEPS.items()}
     e, mu_s, mu_r = (tables[k].calibrated for k in ("table2", "table3", "table4"))
-    validation = run_validation(e, mu_s, mu_r, jobs, store, progress)
+    validation = run_validation(e, mu_s, mu_r, jobs, store, progress, validation_runs)
     return BeetSteelCalibration(tables, e, mu_s, mu_r, tuple(validation))
 
 
@@ -272,6 +316,8 @@ def validation_frame(cal: BeetSteelCalibration):
                           "drop_height_H0_mm": v.drop_height_mm, "n_runs": len(v.runs),
                           "measured": v.measured, "unit": v.unit, "simulated_mean": round(v.mean, 4),
                           "simulated_std": round(v.std, 4),
+                          "standard_error": round(v.standard_error, 4),
+                          "standard_error_pct": round(100.0 * v.standard_error / abs(v.measured), 4),
                           "relative_error_pct": round(v.relative_error_pct, 4),
                           "runs": " ".join(f"{x:.4f}" for x in v.runs)} for v in cal.validation])
 
