@@ -69,3 +69,14 @@ def test_reproduce_writes_the_report_of_its_out_folder(folder):
 def test_a_folder_that_does_not_exist_is_refused(tmp_path):
     with pytest.raises(FileNotFoundError, match="nowhere"):
         evaluate(regenerated=tmp_path / "nowhere")
+
+
+def test_the_tolerance_report_command_reads_the_folder_given_by_regenerated(folder, capsys):
+    from beetdem.cli import main
+
+    assert main(["tolerance-report", "--regenerated", str(folder), "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    (row,) = [r for r in rows if r["check"] == "table3_sliding_angles" and r["item"] == "static_friction_x2 = 0.55"]
+    assert row["regenerated"] == pytest.approx(33.84) and row["status"] == "fail"
+    assert main(["tolerance-report", "--regenerated", str(folder)]) == 0
+    assert str(folder) in capsys.readouterr().out
