@@ -672,6 +672,58 @@ def incline_to_flat_rolling_distance(s: float, beta: float, mu_r: float, joint: 
     return (1.0 + k_i) * u2 / (2.0 * mu_r * 9.81)
 
 
+def incline_to_flat_rolling_distance_type_a(s: float, beta: float, mu_r: float, radius: float,
+                                            restitution: float, abs_impulse_ratio: float,
+                                            inertia_factor: float = 0.4) -> float:
+    """Rest position x [m] of the centre of a sphere (the contact point at rest, measured
+    from the incline–floor joint line) that rolls from rest S [m] down an incline of
+    angle β [rad] onto a floor under EDEM type-A rolling friction μr, bouncing at the
+    joint with restitution e.
+
+    What the type-A definition implies that the plastic joint of
+    :func:`incline_to_flat_rolling_distance` leaves out (derivation, R = r, impacts
+    treated as impulsive, μs large enough to re-establish rolling):
+
+    1. Geometry of the concave joint: the sphere touches the floor when its centre is
+       at height r, i.e. when its incline contact is still r·tan(β/2) short of the
+       joint and its centre is at x0 = r·tan(β/2).  So it rolls s = S − r tan(β/2) on
+       the incline: (1 + k) v² = 2 g s (sin β − μr cos β).
+    2. Angular momentum about the floor contact point, L_P = m r u + k m r² ω, is
+       changed neither by the contact forces at P nor, over a flight from floor to
+       floor, by gravity; only by the rolling torque μr |Fn| r: each floor impact
+       takes μr r ∫|Fn|dt off it.  Over the bouncing phase ∫Fn dt = m v sin β + m g T_b
+       (vertical momentum), and the m g T_b part is what a sphere rolling on the floor
+       for T_b loses anyway (the resistance μr m g r, to second order in T_b, ~0.1 % of
+       the distance here).  Without clipping |Fn| exceeds Fn at the attractive end of
+       every impact: ∫|Fn|dt = ρ ∫Fn dt, ρ = ``abs_impulse_ratio`` of one damped Hertz
+       impact (self-similar: independent of speed), and the bounces deliver
+       ∫Fn dt = m v sin β (1 + e)/(1 − e) in all.  So L_P loses, beyond rolling,
+       μr r m v sin β · c with c = 1 + (ρ − 1)(1 + e)/(1 − e).
+    3. Then u' = v (cos β + k − c μr sin β)/(1 + k) and the flat roll L = (1 + k) u'²/(2 μr g)
+       as in Eq. 3 on the flat; the result is x0 + L.
+
+    Neglected: the contact-point arm r − δ/2 instead of r (less torque: +δ/(2r) ≈ 0.1 %
+    of L for Table 1's beet on steel), the finite impact duration (the incline contact
+    still acting while the floor impact starts), and the late bounces of a Hertzian
+    contact that merge into a persistent one (where |Fn| = Fn, so c overestimates
+    the loss by up to (c − 1) μr sin β·2/(cos β + k) of L ≈ 1 % here)."""
+    r, k_i = _positive("radius", radius), _positive("inertia_factor", inertia_factor)
+    mu_r = _positive("mu_r", mu_r)
+    e = _restitution(restitution)
+    if not 1.0 <= abs_impulse_ratio < 2.0:
+        raise ValueError(f"abs_impulse_ratio must lie in [1, 2), got {abs_impulse_ratio!r}")
+    if not 0.0 < beta < math.pi / 2:
+        raise ValueError(f"incline angle must lie in (0, pi/2) rad, got {beta!r}")
+    x0 = r * math.tan(0.5 * beta)
+    s_roll = _positive("S - r tan(beta/2)", s - x0)
+    v2 = 2.0 * 9.81 * s_roll * (math.sin(beta) - mu_r * math.cos(beta)) / (1.0 + k_i)
+    if v2 <= 0.0:
+        raise ValueError(f"the sphere does not start rolling: tan(beta) <= mu_r = {mu_r}")
+    c = 1.0 + (abs_impulse_ratio - 1.0) * (1.0 + e) / (1.0 - e) if e < 1.0 else 1.0
+    u1 = math.sqrt(v2) * (math.cos(beta) + k_i - c * mu_r * math.sin(beta)) / (1.0 + k_i)
+    return x0 + (1.0 + k_i) * u1 * u1 / (2.0 * mu_r * 9.81)
+
+
 # ----------------------------------------------------------------------------- free rigid rotation
 @dataclass(frozen=True)
 class FreeRotation:

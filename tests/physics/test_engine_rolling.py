@@ -3,7 +3,9 @@
 References (tests/physics/reference_solutions.py): a sphere rolling without slip on a flat
 loses spin at 5 μr g/(7 r); rolling down an incline and onto a floor it obeys the energy
 balance of paper Eq. 3, m g S sin β = μr m g (S cos β + L), exactly only if the
-incline–floor joint costs nothing, and it stops no nearer than the plastic-joint bound.
+incline–floor joint costs nothing; with the joint's bounces it stops where type A's
+rolling-torque impulse at the joint puts it (the plastic-joint "bound" does not apply to
+type A, which also resists during the joint's impacts).
 The incline test uses the paper's bench (Section 2.2.3): β = 20°, S = 300 mm, beet–steel
 e = 0.508, μs = 0.757, μr = 0.099.
 """
@@ -15,6 +17,7 @@ import pytest
 
 from beetdem.engine.simulation import Simulation
 from beetdem.engine.walls import MeshWall, PlaneWall
+from beetdem.materials import BEET, STEEL
 from tests.physics import engine_scenes as es
 from tests.physics import reference_solutions as rs
 
@@ -110,17 +113,38 @@ def test_sphere_rolling_onto_the_floor_stops_short_of_the_lossless_eq3_distance(
     assert distance < rs.incline_to_flat_rolling_distance(S, BETA, MU_R, joint="lossless", mu_s=MU_S)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "The reference's plastic joint conserves the angular momentum about the floor contact point "
-    "through the joint impact; EDEM's type A applies mu_r |Fn| R with the instantaneous Fn, so "
-    "the impulsive normal force at the joint (and at the bounces after it, e = 0.508) also carries "
-    "a rolling-torque impulse ~ mu_r r m v sin(beta), which takes ~mu_r v sin(beta)/(1+k) off the "
-    "rolling speed (4 % here). Engine: 0.642 m; plastic-joint bound 0.691 m; lossless 0.754 m; "
-    "plastic joint minus that torque impulse ~0.656 m. Engine behaviour follows the type-A "
-    "definition; the bound does not apply to it."))
-def test_sphere_rolling_onto_the_floor_rolls_at_least_the_plastic_joint_distance():
+def _abs_impulse_ratio():
+    """ρ = ∫|Fn|dt / ∫Fn dt of one unclipped beet–steel impact (speed-independent), from
+    the DOP853 ODE of the normal law (the oblique ODE at zero tangential velocity)."""
+    g_star = rs.effective_shear_modulus(BEET.shear_modulus, BEET.poisson_ratio,
+                                        STEEL.shear_modulus, STEEL.poisson_ratio)
+    imp = rs.oblique_impact_on_plane(es.RADIUS, es.sphere().mass, es.E_BEET_STEEL, g_star, 1.0,
+                                     0.0, 0.0, E_REST, 1.0)
+    return imp.abs_normal_impulse / imp.normal_impulse
+
+
+TYPE_A_JOINT_RTOL = 0.015
+"""Tolerance of the type-A joint claim, from the terms its derivation neglects
+(reference_solutions.incline_to_flat_rolling_distance_type_a): late Hertzian bounces
+merging into a persistent contact, where |Fn| = Fn, make the reference overestimate the
+loss by ≤ 1 % of the distance; the contact-point arm r − δ/2 ≈ +0.1 %; treating the
+bouncing phase's loss as rolling loss ≈ 0.1–0.2 %; the rest is margin for the finite
+impact duration (incline contact still acting at the start of the floor impact).  The
+claim stays apart from the plain plastic joint (+7 %) and the lossless Eq. 3 (+17 %).
+Honesty note: the engine's figure before this claim was written (0.642 m, from a
+former xfail reason) was known when the reference was derived; the tolerance is the
+sum above, not fitted to it."""
+
+
+def test_sphere_rolling_onto_the_floor_stops_where_type_a_with_the_joint_impulse_puts_it():
+    """Type A takes μr r ∫|Fn|dt of angular momentum about the floor contact point at
+    the joint's impacts, on top of the incline's and the floor's rolling loss; with the
+    concave joint's geometry (floor touched r·tan(β/2) before the joint) the sphere
+    stops at the reference position within TYPE_A_JOINT_RTOL."""
     distance, _, _ = _roll_to_rest()
-    assert distance >= rs.incline_to_flat_rolling_distance(S, BETA, MU_R, joint="plastic", mu_s=MU_S)
+    expected = rs.incline_to_flat_rolling_distance_type_a(S, BETA, MU_R, es.RADIUS, E_REST,
+                                                          _abs_impulse_ratio())
+    assert distance == pytest.approx(expected, rel=TYPE_A_JOINT_RTOL)
 
 
 def test_clump_at_rest_on_a_plate_stays_at_rest_with_type_a_rolling_friction():

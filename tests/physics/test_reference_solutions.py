@@ -312,6 +312,17 @@ INERTIA = np.array([0.8, 1.3, 2.1])
 OMEGA0 = np.array([3.0, 0.0, 1.5])
 
 
+def test_type_a_joint_reference_is_the_plastic_joint_less_the_torque_impulse_for_a_point_sphere():
+    """As r → 0 (no joint geometry) and with ρ = 1, the type-A joint reference is the plastic
+    joint with the rolling speed reduced by μr v sin β/(1 + k)."""
+    beta, mu_r, k = math.radians(20.0), 0.099, 0.4
+    plastic = rs.incline_to_flat_rolling_distance(0.3, beta, mu_r, joint="plastic")
+    shrink = (math.cos(beta) + k - mu_r * math.sin(beta)) / (math.cos(beta) + k)
+    got = rs.incline_to_flat_rolling_distance_type_a(0.3, beta, mu_r, 1e-9, 0.5, 1.0)
+    assert got == pytest.approx(plastic * shrink**2, rel=1e-7)
+    assert rs.incline_to_flat_rolling_distance_type_a(0.3, beta, mu_r, 0.04, 0.5, 1.06) < got
+
+
 def test_euler_equations_conserve_angular_momentum_and_energy():
     t = np.linspace(0.0, 40.0, 801)
     sol = rs.free_rigid_body_rotation(INERTIA, OMEGA0, t, quat0=(0.9, 0.1, -0.3, 0.3))
