@@ -8,6 +8,7 @@ wall time) and is run as
     python3 -m beetdem.calibrate.beet_steel_studies drop-orientation [--jobs 1] [--seeds 20]
     python3 -m beetdem.calibrate.beet_steel_studies drop-replicates  [--jobs 1] [--seeds 40]
     python3 -m beetdem.calibrate.beet_steel_studies roll-replicates  [--jobs 1] [--seeds 40]
+    python3 -m beetdem.calibrate.beet_steel_studies drop-sweep | roll-sweep [--jobs 1] [--seeds 20]
 
 1. **drop-orientation** (``drop_study_orientation.csv``): Table 2's design
    (H0 = 450 mm, e = 0.41 … 0.56, μs = 0.757, μr = 0.099) under the orientation
@@ -29,6 +30,13 @@ wall time) and is run as
    :class:`RollDiagnostics` (lateral offset and veer angle at rest, path length,
    where the centre of mass crossed the joint, airborne episodes and the
    largest lift of the lowest point above the plates after the first contact).
+
+4. **drop-sweep**, **roll-sweep** (``drop_study_sweep_replicates.csv``,
+   ``roll_study_sweep_replicates.csv``): Table 2 / Table 4 swept with n seeds
+   per point instead of 5, fitted, inverted at the measured target, and
+   validated there with the default validation counts (the other parameters at
+   their committed calibrated values): does a better-averaged sweep reproduce
+   the target?
 
 The standard error of a mean of n independent replicates is s/√n (s the
 sample standard deviation); the replicate count for a standard error of
@@ -55,7 +63,7 @@ from beetdem.experiments import drop, roll
 from beetdem.experiments.common import lowest_point_height
 
 __all__ = ["standard_error", "replicates_for_standard_error", "drop_orientation_study",
-           "drop_replicate_study", "roll_replicate_study", "RollDiagnostics", "run_roll_diagnosed",
+           "drop_replicate_study", "roll_replicate_study", "sweep_replicate_study", "RollDiagnostics", "run_roll_diagnosed",
            "DROP_MODELS", "main"]
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -247,6 +255,53 @@ def roll_replicate_study(seeds: int = 40, jobs: int | None = 1, progress: bool =
                                 "roll_defaults": asdict(roll.RollParams())}
 
 
+# ---- 4. more sweep replicates ----------------------------------------------------------------
+def sweep_replicate_study(table: str, seeds: int = 20, jobs: int | None = 1, progress: bool = True,
+                          validation: int | None = None):
+    """Table 2 or 4 swept with ``seeds`` replicates per point (seeds 0…, extension rule as in
+    the pipeline), fitted and inverted at the measured target, then validated at the
+    solved value with ``validation`` independent runs (seeds 1000…; default
+    :data:`~beetdem.calibrate.beet_steel.VALIDATION_RUNS`).  Rows: ``kind`` = sweep | fit |
+    validation (reported units)."""
+    import pandas as pd
+
+    from beetdem.calibrate import beet_steel as bs
+
+    spec = replace(bs.SWEEPS[table], replicates=seeds)
+    target = bs.measured_targets()[table]
+    t = bs.sweep_and_fit(spec, target, jobs=jobs, progress=progress)
+    rows = [{"kind": "sweep", "experiment": table, "x": r.x, "n_runs": len(r.values), "mean": r.mean,
+             "std": r.std, "standard_error": r.std / math.sqrt(len(r.values)), "source": r.source,
+             "target": target, "relative_error_pct": math.nan} for r in t.rows]
+    c = t.curve
+    rows.append({"kind": "fit", "experiment": table, "x": t.calibrated, "n_runs": seeds,
+                 "mean": float(c(t.calibrated)), "std": math.nan, "standard_error": math.nan,
+                 "source": f"y = {c.a:.6g} x^2 {c.b:+.6g} x {c.c:+.6g}, R2 = {c.r_squared:.5f}; {t.extended}",
+                 "target": target, "relative_error_pct": math.nan})
+    n = validation or (bs.VALIDATION_RUNS.drop if table == "table2" else bs.VALIDATION_RUNS.roll)
+    runs = bs.ValidationRuns(drop=n if table == "table2" else 2, slide=2, roll=n if table == "table4" else 2)
+    cal = committed_calibration()
+    e = t.calibrated if table == "table2" else cal["restitution"]
+    mu_r = t.calibrated if table == "table4" else cal["rolling_friction"]
+    keep = ("rebound_beet_steel",) if table == "table2" else ("rolling_beet_steel",)
+    for v in bs.run_validation(e, cal["static_friction"], mu_r, jobs=jobs, progress=progress, runs=runs):
+        if v.experiment.startswith(keep):
+            rows.append({"kind": "validation", "experiment": v.experiment, "x": v.parameter_value,
+                         "n_runs": len(v.runs), "mean": v.mean, "std": v.std,
+                         "standard_error": v.standard_error, "source": f"seeds {bs.VALIDATION_SEED}+",
+                         "target": v.measured, "relative_error_pct": v.relative_error_pct})
+    return pd.DataFrame(rows), {"table": table, "sweep_replicates": seeds, "validation_runs": n,
+                                "spec": asdict(spec)}
+
+
+def drop_sweep_study(seeds: int = 20, jobs: int | None = 1, progress: bool = True):
+    return sweep_replicate_study("table2", seeds, jobs, progress)
+
+
+def roll_sweep_study(seeds: int = 20, jobs: int | None = 1, progress: bool = True):
+    return sweep_replicate_study("table4", seeds, jobs, progress)
+
+
 # ---- writing --------------------------------------------------------------------------------
 def _git_state() -> dict:
     def git(*a):
@@ -270,7 +325,9 @@ def write_study(frame, path: Path, settings: dict, command: str, wall: float, lo
 
 STUDIES = {"drop-orientation": (drop_orientation_study, "drop_study_orientation.csv", 20),
            "drop-replicates": (drop_replicate_study, "drop_study_replicates.csv", 40),
-           "roll-replicates": (roll_replicate_study, "roll_study_replicates.csv", 40)}
+           "roll-replicates": (roll_replicate_study, "roll_study_replicates.csv", 40),
+           "drop-sweep": (drop_sweep_study, "drop_study_sweep_replicates.csv", 20),
+           "roll-sweep": (roll_sweep_study, "roll_study_sweep_replicates.csv", 20)}
 
 
 def main(argv=None) -> int:
