@@ -29,7 +29,8 @@ wall time) and is run as
    *and* 1000 … 1000+n−1; one row per run with diagnostics from
    :class:`RollDiagnostics` (lateral offset and veer angle at rest, path length,
    where the centre of mass crossed the joint, airborne episodes and the
-   largest lift of the lowest point above the plates after the first contact).
+   largest lift of the lowest point above the flat plate, anywhere and within
+   0.2 m beyond the joint line, after the first contact).
 
 4. **drop-sweep**, **roll-sweep** (``drop_study_sweep_replicates.csv``,
    ``roll_study_sweep_replicates.csv``): Table 2 / Table 4 swept with n seeds
@@ -185,6 +186,11 @@ class RollDiagnosis:
     airborne_episodes: int    # times all contacts were lost after the first contact
     airborne_time: float      # total time without contact after the first contact [s]
     max_lift: float           # largest lowest-point height above the flat plate while airborne, x > 0 [m]
+    joint_lift: float         # the same within JOINT_ZONE of the joint line (0 < x < 0.2 m) [m]
+    joint_airborne_time: float  # time without contact while 0 < x < 0.2 m [s]
+
+
+JOINT_ZONE = 0.2   # [m] beyond the joint line: where a bounce off the joint is counted
 
 
 class RollDiagnostics:
@@ -196,7 +202,8 @@ class RollDiagnostics:
         self.flying = False
         self.episodes = 0
         self.air_steps = 0
-        self.max_lift = 0.0
+        self.max_lift = self.joint_lift = 0.0
+        self.joint_air_steps = 0
         self.prev = None
         self.joint = (math.nan, math.nan, math.nan)
 
@@ -211,7 +218,11 @@ class RollDiagnostics:
             self.flying = True
             self.air_steps += self.every
             if x > 0:
-                self.max_lift = max(self.max_lift, lowest_point_height(sim))
+                lift = lowest_point_height(sim)
+                self.max_lift = max(self.max_lift, lift)
+                if x < JOINT_ZONE:
+                    self.joint_lift = max(self.joint_lift, lift)
+                    self.joint_air_steps += self.every
         if self.prev is not None and self.prev[0] <= 0.0 < x and math.isnan(self.joint[0]):
             v = sim.vel[0]
             self.joint = (y, float(np.linalg.norm(v)), math.atan2(float(v[1]), float(v[0])))
@@ -225,7 +236,8 @@ def run_roll_diagnosed(p: roll.RollParams) -> RollDiagnosis:
     r = roll.run_roll(p, observers=(diag,))
     return RollDiagnosis(p.rolling_friction, p.seed, r.rolling_distance, r.lateral_offset,
                          math.atan2(r.lateral_offset, r.rolling_distance), r.path_length, r.rest_time,
-                         *diag.joint, diag.episodes, diag.air_steps * r.dt, diag.max_lift)
+                         *diag.joint, diag.episodes, diag.air_steps * r.dt, diag.max_lift,
+                         diag.joint_lift, diag.joint_air_steps * r.dt)
 
 
 def roll_replicate_study(seeds: int = 40, jobs: int | None = 1, progress: bool = True):
@@ -249,7 +261,8 @@ def roll_replicate_study(seeds: int = 40, jobs: int | None = 1, progress: bool =
                      "joint_y_mm": r.joint_y * 1e3, "joint_speed_m_s": r.joint_speed,
                      "joint_heading_deg": math.degrees(r.joint_heading),
                      "airborne_episodes": r.airborne_episodes, "airborne_time_ms": r.airborne_time * 1e3,
-                     "max_lift_mm": r.max_lift * 1e3})
+                     "max_lift_mm": r.max_lift * 1e3, "joint_lift_mm": r.joint_lift * 1e3,
+                     "joint_airborne_time_ms": r.joint_airborne_time * 1e3})
     return pd.DataFrame(rows), {"seeds": f"0-{seeds - 1} and {VALIDATION_SEED}-{VALIDATION_SEED + seeds - 1}",
                                 "rolling_friction": [mu_r, SWEEP_POINT_MU_R],
                                 "roll_defaults": asdict(roll.RollParams())}
