@@ -1,6 +1,8 @@
 """Time integration of rigid bodies: velocity Verlet for translation, a symplectic
 splitting for rotation (:func:`beetdem.engine.rotation.free_rotation`), and the
-per-body reduction of contact forces in a fixed order.
+per-body reduction of contact forces in a fixed order.  Isotropic bodies
+(I1 = I2 = I3: every single sphere) take the exact spherical-top rotation and the
+rolling impulse with ω ∥ L instead (same equations, no body-frame machinery).
 
 Velocity-dependent forces (dashpots) are evaluated with the predicted
 end-of-step velocities v(t+dt) ≈ v(t+dt/2) + dt/2·a(t) and spring increments
@@ -11,7 +13,8 @@ damped Hertz–Mindlin law.
 import math
 
 from beetdem._jit import kernel, prange
-from beetdem.engine.rotation import cross, free_rotation, quat_rotate, world_omega
+from beetdem.engine.rotation import (cross, free_rotation, quat_mul, quat_normalised, quat_rotate,
+                                     world_omega)
 
 
 @kernel
@@ -41,6 +44,46 @@ def _rolling_kick(b, h, quat, angmom, inertia, omega_dir, roll):
     angmom[b, 2] -= j * dz
 
 
+@kernel
+def _is_isotropic(inertia, b):
+    """True for a body with I1 = I2 = I3 (every single sphere): ω = L/I in any frame."""
+    return inertia[b, 0] == inertia[b, 1] and inertia[b, 1] == inertia[b, 2]
+
+
+@kernel
+def _rolling_kick_isotropic(b, h, angmom, inertia, omega_dir, roll):
+    """:func:`_rolling_kick` for an isotropic body: ω ∥ L, ω̂ᵀI⁻¹ω̂ = 1/I, so the impulse
+    that stops the spin is |L| itself: ΔL = −min(M_r h, |L|) L̂."""
+    m_r = roll[b]
+    if m_r <= 0.0:
+        return
+    lx, ly, lz = angmom[b, 0], angmom[b, 1], angmom[b, 2]
+    ll = math.sqrt(lx * lx + ly * ly + lz * lz)
+    if ll <= 0.0:
+        return
+    dx, dy, dz = lx / ll, ly / ll, lz / ll
+    omega_dir[b, 0], omega_dir[b, 1], omega_dir[b, 2] = dx, dy, dz
+    j = min(m_r * h, ll)
+    angmom[b, 0] -= j * dx
+    angmom[b, 1] -= j * dy
+    angmom[b, 2] -= j * dz
+
+
+@kernel
+def _spherical_top_rotation(qw, qx, qy, qz, wx, wy, wz, dt):
+    """Exact orientation update of an isotropic body (a spherical top) over dt: with
+    I1 = I2 = I3 a torque-free body spins at the constant world ω = L/I, so
+    q ← (cos ½|ω|dt, sin ½|ω|dt ω̂) ⊗ q (then normalised)."""
+    w = math.sqrt(wx * wx + wy * wy + wz * wz)
+    if w <= 0.0:
+        return qw, qx, qy, qz
+    half = 0.5 * w * dt
+    s = math.sin(half) / w
+    hw, hx, hy, hz = math.cos(half), s * wx, s * wy, s * wz
+    qw, qx, qy, qz = quat_mul(hw, hx, hy, hz, qw, qx, qy, qz)
+    return quat_normalised(qw, qx, qy, qz)
+
+
 @kernel(parallel=True)
 def kick_drift(dt, pos, quat, vel, angmom, force, torque, roll, mass, inertia, vel_pred,
                w_half, w_pred, omega_dir):
@@ -52,10 +95,25 @@ def kick_drift(dt, pos, quat, vel, angmom, force, torque, roll, mass, inertia, v
         for c in range(3):
             vel[b, c] += h * force[b, c] * im
             angmom[b, c] += h * torque[b, c]
-        _rolling_kick(b, h, quat, angmom, inertia, omega_dir, roll)
+        iso = _is_isotropic(inertia, b)
+        if iso:
+            _rolling_kick_isotropic(b, h, angmom, inertia, omega_dir, roll)
+        else:
+            _rolling_kick(b, h, quat, angmom, inertia, omega_dir, roll)
         for c in range(3):
             pos[b, c] += dt * vel[b, c]
             vel_pred[b, c] = vel[b, c] + h * force[b, c] * im
+        if iso:
+            ii = 1.0 / i1
+            wx, wy, wz = angmom[b, 0] * ii, angmom[b, 1] * ii, angmom[b, 2] * ii
+            q0, q1, q2, q3 = _spherical_top_rotation(quat[b, 0], quat[b, 1], quat[b, 2],
+                                                     quat[b, 3], wx, wy, wz, dt)
+            quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3] = q0, q1, q2, q3
+            w_half[b, 0], w_half[b, 1], w_half[b, 2] = wx, wy, wz
+            w_pred[b, 0] = (angmom[b, 0] + h * torque[b, 0]) * ii
+            w_pred[b, 1] = (angmom[b, 1] + h * torque[b, 1]) * ii
+            w_pred[b, 2] = (angmom[b, 2] + h * torque[b, 2]) * ii
+            continue
         q0, q1, q2, q3 = free_rotation(quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3],
                                        angmom[b, 0], angmom[b, 1], angmom[b, 2], i1, i2, i3, dt)
         quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3] = q0, q1, q2, q3
@@ -148,6 +206,11 @@ def kick(dt, vel, angmom, quat, force, torque, roll, mass, inertia, omega, omega
         for c in range(3):
             vel[b, c] += h * force[b, c] * im
             angmom[b, c] += h * torque[b, c]
+        if _is_isotropic(inertia, b):
+            _rolling_kick_isotropic(b, h, angmom, inertia, omega_dir, roll)
+            ii = 1.0 / inertia[b, 0]
+            omega[b, 0], omega[b, 1], omega[b, 2] = angmom[b, 0] * ii, angmom[b, 1] * ii, angmom[b, 2] * ii
+            continue
         _rolling_kick(b, h, quat, angmom, inertia, omega_dir, roll)
         wx, wy, wz = world_omega(quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3], angmom[b, 0],
                                  angmom[b, 1], angmom[b, 2], inertia[b, 0], inertia[b, 1], inertia[b, 2])

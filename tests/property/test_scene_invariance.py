@@ -173,3 +173,41 @@ def test_total_energy_never_increases_without_driven_walls(u, e, mu):
     any step of a bouncing multi-body run."""
     scale, total, _, _ = _bouncing_run(u, e, mu)
     assert _largest_rise(total) <= ENERGY_TOL * scale
+
+
+# A frictionless counterexample to the ENERGY_TOL premise, found by the test above
+# (rounded to 6 digits): beet–steel e = 0.942, a 1.35 m/s wall impact resolved by
+# ~12 steps at the default step.  Velocity Verlet's sampled energy error near peak
+# compression, ~(ω dt)²/8 of the contact's energy, is not masked by the weak damping.
+FAST_BOUNCE_U = [0.993895, 0.524223, 0.488963, 0.284417, 0.580783, 0.151065, 0.649702, 0.289453,
+                 0.569773, 0.026478, 0.196465, 0.955318, 0.764247, 0.752468, 0.596304, 0.252232,
+                 0.230403, 0.574616, 0.358137, 0.781723, 0.784918]
+FAST_BOUNCE_E = (0.08401, 0.942151)
+
+
+def _frictionless_rise(dt_fraction):
+    bodies, walls = clumps_over_floor(FAST_BOUNCE_U)
+    inter = interactions(*FAST_BOUNCE_E, 0.0, 0.0, rolling_model="none", mu_r_bb=0.0, mu_r_bs=0.0)
+    sim = Simulation(build_scene(bodies, walls, GRAVITY, inter), dt_fraction=dt_fraction)
+    scale = sim.kinetic_energy() + float(np.sum(sim.mass * 9.81 * sim.pos[:, 2]))
+    total = []
+    for _ in range(int(round(ENERGY_STEPS * 0.2 / dt_fraction))):
+        sim.advance(1)
+        total.append(sim.kinetic_energy() + sim.potential_energy() + sim.elastic_energy())
+    return _largest_rise(np.array(total)) / scale
+
+
+def test_energy_rise_of_a_fast_frictionless_bounce_is_integration_error_that_vanishes_with_the_step():
+    """Without friction nothing in the model can add energy; the rise of the counterexample
+    is the integrator's: at a quarter of the default step it is below ENERGY_TOL."""
+    assert _frictionless_rise(0.05) <= ENERGY_TOL
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "velocity Verlet at the default step (0.2 T_R): a weakly damped (e = 0.94) 1.35 m/s wall "
+    "impact lasts ~12 steps and the sampled KE + PE + elastic energy rises by 2.3e-4 of the "
+    "initial energy near peak compression (frictionless, so not the contact law); "
+    "test_total_energy_never_increases_without_driven_walls meets such draws in ~2 % of "
+    "its examples"))
+def test_frictionless_fast_bounce_energy_stays_within_energy_tol_at_the_default_step():
+    assert _frictionless_rise(0.2) <= ENERGY_TOL
