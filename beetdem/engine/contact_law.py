@@ -81,7 +81,12 @@ def normal_hertz(delta, vn, rstar, mstar, estar, beta, clip):
 
     vn is the normal relative velocity (v_i − v_j)·n, negative while approaching.
     """
-    sqrt_rd = math.sqrt(rstar * delta)
+    return _normal_hertz(delta, math.sqrt(rstar * delta), vn, mstar, estar, beta, clip)
+
+
+@kernel
+def _normal_hertz(delta, sqrt_rd, vn, mstar, estar, beta, clip):
+    """:func:`normal_hertz` with √(R* δ) given (shared with the tangential stiffness)."""
     f_elastic = 4.0 / 3.0 * estar * sqrt_rd * delta
     sn = 2.0 * estar * sqrt_rd
     gamma_n = -2.0 * math.sqrt(5.0 / 6.0) * beta * math.sqrt(sn * mstar)
@@ -94,6 +99,14 @@ def normal_hertz(delta, vn, rstar, mstar, estar, beta, clip):
 @kernel
 def tangential_mindlin(nx, ny, nz, vtx, vty, vtz, utx, uty, utz, spin_n, hist, delta, rstar,
                        mstar, gstar, beta, mu_s, fn_total, dt):
+    """Tangential force with a history spring (see :func:`_tangential_mindlin`)."""
+    return _tangential_mindlin(nx, ny, nz, vtx, vty, vtz, utx, uty, utz, spin_n, hist,
+                               math.sqrt(rstar * delta), mstar, gstar, beta, mu_s, fn_total, dt)
+
+
+@kernel
+def _tangential_mindlin(nx, ny, nz, vtx, vty, vtz, utx, uty, utz, spin_n, hist, sqrt_rd,
+                        mstar, gstar, beta, mu_s, fn_total, dt):
     """Tangential force (3-vector) with a history spring, updated in place.
 
     ``hist`` holds the tangential displacement δt [m] in hist[0:3] and the
@@ -151,7 +164,7 @@ def tangential_mindlin(nx, ny, nz, vtx, vty, vtz, utx, uty, utz, spin_n, hist, d
             hx = hx * ca + cx * sa
             hy = hy * ca + cy * sa
             hz = hz * ca + cz * sa
-    st = 8.0 * gstar * math.sqrt(rstar * delta)
+    st = 8.0 * gstar * sqrt_rd
     st_old = hist[3]
     if st_old > 0.0 and st > st_old:  # loading: keep the spring force, not the displacement
         s = st_old / st
@@ -256,11 +269,12 @@ def resolve_contact(params, clip, dt, nx, ny, nz, delta, rstar, mstar, inertia_r
     """
     estar = params[P_ESTAR]
     vn_p = vpx * nx + vpy * ny + vpz * nz
-    fn, f_el, sn = normal_hertz(delta, vn_p, rstar, mstar, estar, params[P_BETA], clip)
+    sqrt_rd = math.sqrt(rstar * delta)
+    fn, f_el, sn = _normal_hertz(delta, sqrt_rd, vn_p, mstar, estar, params[P_BETA], clip)
     un_h = uhx * nx + uhy * ny + uhz * nz
-    ftx, fty, ftz, e_t = tangential_mindlin(
+    ftx, fty, ftz, e_t = _tangential_mindlin(
         nx, ny, nz, vpx - vn_p * nx, vpy - vn_p * ny, vpz - vn_p * nz,
-        uhx - un_h * nx, uhy - un_h * ny, uhz - un_h * nz, spin_n, hist, delta, rstar,
+        uhx - un_h * nx, uhy - un_h * ny, uhz - un_h * nz, spin_n, hist, sqrt_rd,
         mstar, params[P_GSTAR], params[P_BETA], params[P_MUS], fn, dt)
     mx = 0.0
     my = 0.0
@@ -275,5 +289,5 @@ def resolve_contact(params, clip, dt, nx, ny, nz, delta, rstar, mstar, inertia_r
     elif model == ROLL_EPSD:
         mx, my, mz = rolling_epsd(nx, ny, nz, whx, why, whz, wpx, wpy, wpz,
                                   rhist, sn, rstar, mu_r, params[P_ETA_R], inertia_r, fn, dt)
-    energy = 8.0 / 15.0 * estar * math.sqrt(rstar) * delta**2.5 + e_t
+    energy = 0.4 * f_el * delta + e_t   # 8/15 E* √R* δ^{5/2} = (2/5) Fn_el δ
     return (fn * nx + ftx, fn * ny + fty, fn * nz + ftz, mx, my, mz, roll_i, roll_j, energy)

@@ -7,7 +7,7 @@ formed afterwards in a fixed order by :mod:`beetdem.engine.integrate`.
 import math
 
 from beetdem._jit import kernel, prange
-from beetdem.engine.contact_law import resolve_contact
+from beetdem.engine.contact_law import P_ROLL, ROLL_CDT, ROLL_EPSD, resolve_contact
 from beetdem.engine.rotation import cross
 from beetdem.engine.wall_kernels import (FEATURE_EDGE, FEATURE_FACE, FEATURE_VERTEX,
                                          closest_point_triangle, cylinder_contact,
@@ -67,15 +67,22 @@ def pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, 
         sx, sy, sz = _point_velocity(vel_pred, w_pred, pos, bj, cpx, cpy, cpz)
         rstar = elem_radius[i] * elem_radius[j] / (elem_radius[i] + elem_radius[j])
         mstar = mass[bi] * mass[bj] / (mass[bi] + mass[bj])
-        ii = _mean_inertia(inertia, bi)
-        ij = _mean_inertia(inertia, bj)
-        arm_i = math.sqrt((cpx - pos[bi, 0])**2 + (cpy - pos[bi, 1])**2 + (cpz - pos[bi, 2])**2)
-        arm_j = math.sqrt((cpx - pos[bj, 0])**2 + (cpy - pos[bj, 1])**2 + (cpz - pos[bj, 2])**2)
+        params = pair_table[body_mat[bi], body_mat[bj]]
+        model = params[P_ROLL]
+        inertia_r = 0.0   # only the epsd rolling model reads it
+        arm_i = 0.0       # only cdt reads the arms
+        arm_j = 0.0
+        if model == ROLL_EPSD:
+            ii = _mean_inertia(inertia, bi)
+            ij = _mean_inertia(inertia, bj)
+            inertia_r = ii * ij / (ii + ij)
+        elif model == ROLL_CDT:
+            arm_i = math.sqrt((cpx - pos[bi, 0])**2 + (cpy - pos[bi, 1])**2 + (cpz - pos[bi, 2])**2)
+            arm_j = math.sqrt((cpx - pos[bj, 0])**2 + (cpy - pos[bj, 1])**2 + (cpz - pos[bj, 2])**2)
         spin_n = 0.5 * ((w_half[bi, 0] + w_half[bj, 0]) * nx + (w_half[bi, 1] + w_half[bj, 1]) * ny
                         + (w_half[bi, 2] + w_half[bj, 2]) * nz)
         fx, fy, fz, mx, my, mz, roll_i, roll_j, energy = resolve_contact(
-            pair_table[body_mat[bi], body_mat[bj]], clip, dt, nx, ny, nz, delta, rstar, mstar,
-            ii * ij / (ii + ij), ux - qx, uy - qy, uz - qz, vx - sx, vy - sy, vz - sz,
+            params, clip, dt, nx, ny, nz, delta, rstar, mstar, inertia_r, ux - qx, uy - qy, uz - qz, vx - sx, vy - sy, vz - sz,
             w_half[bi, 0] - w_half[bj, 0], w_half[bi, 1] - w_half[bj, 1],
             w_half[bi, 2] - w_half[bj, 2], w_pred[bi, 0] - w_pred[bj, 0],
             w_pred[bi, 1] - w_pred[bj, 1], w_pred[bi, 2] - w_pred[bj, 2], spin_n,
