@@ -40,6 +40,7 @@ def profile(xyzr: np.ndarray, threads: int, steps: int, settle: int) -> dict:
     from beetdem.engine import integrate as _i
     from beetdem.engine.neighbours import build_pairs
     from beetdem.engine.simulation import Simulation
+    from beetdem.engine.wall_candidates import build_wall_candidates
     from beetdem.engine.wall_kernels import update_wall_pose
 
     sim = Simulation(bp.pile_scene(xyzr), dt=bp.DT, skin=bp.SKIN, threads=threads)
@@ -61,7 +62,8 @@ def profile(xyzr: np.ndarray, threads: int, steps: int, settle: int) -> dict:
         (kind, wmat, geom_ref, motion, tri_start, tri_ref, tri_vert, tri_edge, tri_key, edge_tris,
          edge_verts, edge_key, vert_key, vert_tri_start, vert_tris, geom_cur, kin, tri_cur) = W
         (slot_n, slot_key, slot_wall, slot_hist, slot_rhist, slot_force, slot_torque, slot_cp,
-         slot_roll, slot_delta, slot_energy, cand_f, cand_i, new_f, new_i, overflow) = S
+         slot_roll, slot_delta, slot_energy, cand_f, cand_i, new_f, new_i, overflow, wc_n, wc_wall,
+         wc_tri) = S
         t = pc()
         _i.kick_drift(dt, pos, quat, vel, angmom, force, torque, roll, mass, inertia,
                       vel_pred, w_half, w_pred, omega_dir)
@@ -81,6 +83,8 @@ def profile(xyzr: np.ndarray, threads: int, steps: int, settle: int) -> dict:
             sim._counters[1] = n
             sim._counters[2] += 1
             elem_pos_build[:, :] = elem_pos
+            build_wall_candidates(elem_pos, elem_radius, sim.skin, kind, geom_cur, motion, tri_start,
+                                  tri_cur, wc_n, wc_wall, wc_tri)
             rebuilds += 1
         t1 = pc(); acc["build_pairs"] += t1 - t; t = t1  # noqa: E702
         n_pairs = sim._counters[1]
@@ -93,7 +97,7 @@ def profile(xyzr: np.ndarray, threads: int, steps: int, settle: int) -> dict:
                        tri_cur, tri_vert, tri_edge, tri_key, edge_tris, edge_verts, edge_key,
                        vert_key, vert_tri_start, vert_tris, slot_n, slot_key, slot_wall, slot_hist,
                        slot_rhist, slot_force, slot_torque, slot_cp, slot_roll, slot_delta,
-                       slot_energy, cand_f, cand_i, new_f, new_i, overflow)
+                       slot_energy, cand_f, cand_i, new_f, new_i, overflow, wc_n, wc_wall, wc_tri)
         t1 = pc(); acc["wall_forces"] += t1 - t; t = t1  # noqa: E702
         _i.reduce_forces(body_elem_start, pos, mass, g, row_start, col_start, col_pair,
                          p_force, p_torque, p_cp, p_roll, slot_n, slot_force, slot_torque, slot_cp,

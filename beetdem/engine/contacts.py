@@ -155,9 +155,13 @@ def _vertex_in_voronoi(cx, cy, cz, gid, vert_tri_start, vert_tris, tri_vert, tri
 
 
 @kernel
-def _mesh_candidates(e, cx, cy, cz, r, t0, t1, tri_cur, tri_vert, tri_edge, tri_key, edge_tris,
-                     edge_verts, edge_key, vert_key, vert_tri_start, vert_tris, cand_f, cand_i):
+def _mesh_candidates(e, cx, cy, cz, r, t0, t1, tri_list, k0, k1, use_list, tri_cur, tri_vert,
+                     tri_edge, tri_key, edge_tris, edge_verts, edge_key, vert_key, vert_tri_start,
+                     vert_tris, cand_f, cand_i):
     """Contacts of one element with one mesh wall, one per touched feature.
+
+    The triangles tested are t0..t1−1 (the whole mesh), or with ``use_list``
+    tri_list[k0:k1] (the element's candidate triangles, ascending).
 
     A face contact always counts; an edge contact only if neither triangle on
     that edge has a face contact and the edge was not counted yet; a vertex
@@ -172,7 +176,9 @@ def _mesh_candidates(e, cx, cy, cz, r, t0, t1, tri_cur, tri_vert, tri_edge, tri_
     cand_i[e, k] = (feature, global id, key, kept); returns their count.
     """
     nc = 0
-    for tr in range(t0, t1):
+    n_iter = k1 - k0 if use_list else t1 - t0
+    for it in range(n_iter):
+        tr = tri_list[k0 + it] if use_list else t0 + it
         qx, qy, qz, feat, idx = closest_point_triangle(cx, cy, cz, tri_cur[tr])
         dx, dy, dz = cx - qx, cy - qy, cz - qz
         dist = math.sqrt(dx * dx + dy * dy + dz * dz)
@@ -250,18 +256,38 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
                 tri_key, edge_tris, edge_verts, edge_key, vert_key, vert_tri_start, vert_tris,
                 slot_n, slot_key, slot_wall, slot_hist, slot_rhist, slot_force, slot_torque,
                 slot_cp, slot_roll, slot_delta, slot_energy, cand_f, cand_i, new_f, new_i,
-                overflow):
-    """Element–wall contacts of every element (force on the element), slot by slot."""
+                overflow, wc_n, wc_wall, wc_tri):
+    """Element–wall contacts of every element (force on the element), slot by slot.
+
+    Only the element's wall candidates (:mod:`beetdem.engine.wall_candidates`) are
+    tested: whole walls, or a mesh's candidate triangles; wc_n[e] < 0 means every
+    wall in full."""
     for e in prange(elem_pos.shape[0]):
         cx, cy, cz = elem_pos[e, 0], elem_pos[e, 1], elem_pos[e, 2]
         r = elem_radius[e]
         n_new = 0
-        for w in range(wall_kind.shape[0]):
+        n_cand = wc_n[e]
+        n_ent = wall_kind.shape[0] if n_cand < 0 else n_cand
+        q = 0
+        while q < n_ent:
+            q_end = q + 1
+            if n_cand < 0:
+                w = q
+                listed = False
+            else:
+                w = wc_wall[e, q]
+                listed = wc_tri[e, q] >= 0
+                if listed:   # the candidate triangles of one mesh are consecutive
+                    while q_end < n_ent and wc_wall[e, q_end] == w:
+                        q_end += 1
+            q0 = q
+            q = q_end
             kind = wall_kind[w]
             if kind == WALL_MESH:
-                nc = _mesh_candidates(e, cx, cy, cz, r, tri_start[w], tri_start[w + 1], tri_cur,
-                                      tri_vert, tri_edge, tri_key, edge_tris, edge_verts,
-                                      edge_key, vert_key, vert_tri_start, vert_tris, cand_f, cand_i)
+                nc = _mesh_candidates(e, cx, cy, cz, r, tri_start[w], tri_start[w + 1], wc_tri[e],
+                                      q0, q_end, listed, tri_cur, tri_vert, tri_edge, tri_key,
+                                      edge_tris, edge_verts, edge_key, vert_key, vert_tri_start,
+                                      vert_tris, cand_f, cand_i)
                 for k in range(nc):
                     if cand_i[e, k, 3] == 0:
                         continue

@@ -29,6 +29,7 @@ from beetdem.engine.neighbours import build_pairs
 from beetdem.engine.scene import Scene
 from beetdem.engine.step import NEEDS_CAPACITY, advance, compute_forces
 from beetdem.engine.wall_arrays import pack_walls
+from beetdem.engine.wall_candidates import MAX_WALL_CANDIDATES, build_wall_candidates
 from beetdem.engine.wall_kernels import update_wall_pose
 from beetdem.materials import rayleigh_time
 
@@ -162,6 +163,9 @@ class Simulation:
         self._cand_f, self._cand_i = np.zeros((ne, C, 7)), np.zeros((ne, C, 4), np.int64)
         self._new_f, self._new_i = np.zeros((ne, S, 22)), np.zeros((ne, S, 2), np.int64)
         self._overflow = np.zeros(ne, np.int64)
+        self._wc_n = np.full(ne, -1, np.int64)      # wall candidates (wall_candidates.py)
+        self._wc_wall = np.zeros((ne, MAX_WALL_CANDIDATES), np.int64)
+        self._wc_tri = np.zeros((ne, MAX_WALL_CANDIDATES), np.int64)
 
     # ---- one step -----------------------------------------------------------------------
     def _tuples(self):
@@ -178,7 +182,8 @@ class Simulation:
              w.vert_tri_start, w.vert_tris, self.wall_geom_cur, self.wall_kin, self.tri_cur)
         S = (self.slot_n, self.slot_key, self.slot_wall, self.slot_hist, self.slot_rhist,
              self.slot_force, self.slot_torque, self.slot_cp, self.slot_roll, self.slot_delta,
-             self.slot_energy, self._cand_f, self._cand_i, self._new_f, self._new_i, self._overflow)
+             self.slot_energy, self._cand_f, self._cand_i, self._new_f, self._new_i, self._overflow,
+             self._wc_n, self._wc_wall, self._wc_tri)
         return B, E, P, W, S
 
     def _update_walls(self) -> None:
@@ -211,6 +216,10 @@ class Simulation:
         self._counters[1] = n
         self._counters[2] += 1
         self.elem_pos_build[:] = self.elem_pos
+        w = self.walls
+        build_wall_candidates(self.elem_pos, self.elem_radius, self.skin, w.kind, self.wall_geom_cur,
+                              w.motion, w.tri_start, self.tri_cur, self._wc_n, self._wc_wall,
+                              self._wc_tri)
 
     def _start(self) -> None:
         ne = len(self.elem_radius)

@@ -3,8 +3,9 @@
 Order of one step (see ARCHITECTURE.md):
 1. first half kick of v and L with the previous forces, drift of x and q;
 2. t += dt; wall poses from their prescribed motions;
-3. element world positions; the neighbour list is rebuilt if any element moved
-   more than half the skin since the last build;
+3. element world positions; the neighbour list and the per-element wall
+   candidates are rebuilt if any element moved more than half the skin since the
+   last build;
 4. element–element and element–wall contact forces (history updated);
 5. per-body reduction of forces and torques in a fixed order, plus gravity;
 6. second half kick.
@@ -19,6 +20,7 @@ from beetdem._jit import kernel
 from beetdem.engine import contacts as _c
 from beetdem.engine import integrate as _i
 from beetdem.engine.neighbours import build_pairs
+from beetdem.engine.wall_candidates import build_wall_candidates
 from beetdem.engine.wall_kernels import update_wall_pose
 
 DONE, NEEDS_CAPACITY = 0, 1
@@ -35,7 +37,8 @@ def compute_forces(dt, gravity, clip, pair_table, n_pairs, B, E, P, W, S):
     (kind, wmat, geom_ref, motion, tri_start, tri_ref, tri_vert, tri_edge, tri_key, edge_tris,
      edge_verts, edge_key, vert_key, vert_tri_start, vert_tris, geom_cur, kin, tri_cur) = W
     (slot_n, slot_key, slot_wall, slot_hist, slot_rhist, slot_force, slot_torque, slot_cp,
-     slot_roll, slot_delta, slot_energy, cand_f, cand_i, new_f, new_i, overflow) = S
+     slot_roll, slot_delta, slot_energy, cand_f, cand_i, new_f, new_i, overflow, wc_n, wc_wall,
+     wc_tri) = S
     _c.pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, vel, vel_pred,
                    w_half, w_pred, mass, inertia, body_mat, pair_table, clip, dt, hist, rhist,
                    p_force, p_torque, p_cp, p_roll, p_delta, p_energy)
@@ -44,7 +47,7 @@ def compute_forces(dt, gravity, clip, pair_table, n_pairs, B, E, P, W, S):
                    tri_cur, tri_vert, tri_edge, tri_key, edge_tris, edge_verts, edge_key, vert_key,
                    vert_tri_start, vert_tris, slot_n, slot_key, slot_wall, slot_hist, slot_rhist,
                    slot_force, slot_torque, slot_cp, slot_roll, slot_delta, slot_energy, cand_f,
-                   cand_i, new_f, new_i, overflow)
+                   cand_i, new_f, new_i, overflow, wc_n, wc_wall, wc_tri)
     _i.reduce_forces(body_elem_start, pos, mass, gravity, row_start, col_start, col_pair,
                      p_force, p_torque, p_cp, p_roll, slot_n, slot_force, slot_torque, slot_cp,
                      slot_roll, force, torque, roll, acc)
@@ -80,6 +83,8 @@ def advance(n_steps, resume, dt, clock, gravity, clip, skin, pair_table, counter
                 counters[1] = n_pairs
                 counters[2] += 1
                 elem_pos_build[:, :] = elem_pos
+                build_wall_candidates(elem_pos, elem_radius, skin, kind, geom_cur, motion,
+                                      tri_start, tri_cur, S[16], S[17], S[18])
         resume = False
         compute_forces(dt, gravity, clip, pair_table, counters[1], B, E, P, W, S)
         _i.kick(dt, vel, angmom, quat, force, torque, roll, mass, inertia, omega, omega_dir)

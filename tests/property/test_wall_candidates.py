@@ -1,0 +1,77 @@
+"""The per-element wall candidate lists (engine/wall_candidates.py) change nothing.
+
+Random sphere and clump scenes in a box of static walls (a mesh prism, a mesh
+floor plate, an analytic plane and a cylinder) plus a moving plane: after a few
+hundred steps the element–wall kernel is called twice on copies of the same
+state — once with the candidate lists built at the last rebuild, once told to
+test every wall in full (wc_n = −1) — and must give bitwise identical contacts,
+forces and histories.
+"""
+
+import copy
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from beetdem.engine import contacts as _c
+from beetdem.engine.walls import CylinderWall, MeshWall, Motion, PlaneWall, rectangle
+from tests.property.property_scenes import build_scene, cross_clump, sphere
+
+pytestmark = pytest.mark.property
+
+
+def _prism(n=8, radius=0.22, height=0.6):
+    ang = np.arange(n) * 2 * np.pi / n
+    ring = np.c_[radius * np.cos(ang), radius * np.sin(ang)]
+    verts = np.concatenate([np.c_[ring, np.zeros(n)], np.c_[ring, np.full(n, height)]])
+    faces = [f for i in range(n) for f in ([i, (i + 1) % n, n + (i + 1) % n], [i, n + (i + 1) % n, n + i])]
+    return MeshWall(vertices=verts, faces=np.array(faces), name="prism")
+
+
+def _scene(seed):
+    from beetdem.engine.simulation import Simulation
+    rng = np.random.default_rng(seed)
+    sc = build_scene([], [], (0.0, 0.0, -9.81))
+    for k in range(12):
+        tpl = sphere(rng.uniform(0.02, 0.04)) if k % 3 else cross_clump()
+        sc.add_body(tpl, (rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), 0.045 + 0.08 * k),
+                    velocity=tuple(rng.normal(scale=0.3, size=3)))
+    sc.add_wall(_prism())
+    sc.add_wall(rectangle((0, 0, 0.0), (0, 0, 1), (1, 0, 0), 0.6, 0.6))
+    sc.add_wall(PlaneWall(point=(0, 0, -0.001)))
+    sc.add_wall(CylinderWall(base=(0, 0, 0), axis=(0, 0, 1), radius=0.18, height=0.3))
+    sc.add_wall(PlaneWall(point=(0.19, 0, 0), normal=(-1, 0, 0),
+                          motion=Motion(velocity=(-0.05, 0, 0), start=0.0, stop=10.0)))
+    return Simulation(sc, threads=1)
+
+
+def _wall_call(sim, S):
+    B, E, P, W, _ = sim._tuples()
+    (pos, quat, vel, angmom, force, torque, roll, mass, inertia, body_mat, body_elem_start,
+     vel_pred, w_half, w_pred, omega, omega_dir, acc) = B
+    elem_body, elem_offset, elem_radius, elem_pos, elem_pos_build = E
+    (kind, wmat, geom_ref, motion, tri_start, tri_ref, tri_vert, tri_edge, tri_key, edge_tris,
+     edge_verts, edge_key, vert_key, vert_tri_start, vert_tris, geom_cur, kin, tri_cur) = W
+    _c.wall_forces(elem_pos, elem_radius, elem_body, pos, vel, vel_pred, w_half, w_pred, mass,
+                   inertia, body_mat, sim.pair_table, sim.clip_normal, sim.dt, kind, wmat, geom_cur,
+                   kin, tri_start, tri_cur, tri_vert, tri_edge, tri_key, edge_tris, edge_verts,
+                   edge_key, vert_key, vert_tri_start, vert_tris, *S)
+    return S
+
+
+@settings(max_examples=5, deadline=None)
+@given(seed=st.integers(0, 2**31), steps=st.integers(800, 2000))
+def test_wall_candidate_lists_give_the_contacts_of_testing_every_wall(seed, steps):
+    sim = _scene(seed)
+    sim.advance(steps)
+    S = sim._tuples()[4]
+    listed = _wall_call(sim, copy.deepcopy(S))
+    full = list(copy.deepcopy(S))
+    full[16][:] = -1                                  # wc_n: test every wall in full
+    full = _wall_call(sim, full)
+    assert np.asarray(listed[0]).sum() > 0           # some wall contacts exist
+    for a, b in zip(listed[:11], full[:11]):         # slot_n … slot_energy
+        np.testing.assert_array_equal(a, b)
+    assert (sim._wc_n >= 0).all()                    # no element overflowed its list
