@@ -63,7 +63,7 @@ def profile(xyzr: np.ndarray, threads: int, steps: int, settle: int) -> dict:
          edge_verts, edge_key, vert_key, vert_tri_start, vert_tris, geom_cur, kin, tri_cur) = W
         (slot_n, slot_key, slot_wall, slot_hist, slot_rhist, slot_force, slot_torque, slot_cp,
          slot_roll, slot_delta, slot_energy, cand_f, cand_i, new_f, new_i, overflow, wc_n, wc_wall,
-         wc_tri) = S
+         wc_tri, wc_tau, mesh_speed) = S
         t = pc()
         _i.kick_drift(dt, pos, quat, vel, angmom, force, torque, roll, mass, inertia,
                       vel_pred, w_half, w_pred, omega_dir)
@@ -83,8 +83,8 @@ def profile(xyzr: np.ndarray, threads: int, steps: int, settle: int) -> dict:
             sim._counters[1] = n
             sim._counters[2] += 1
             elem_pos_build[:, :] = elem_pos
-            build_wall_candidates(elem_pos, elem_radius, sim.skin, kind, geom_cur, motion, tri_start,
-                                  tri_cur, wc_n, wc_wall, wc_tri)
+            build_wall_candidates(sim._clock[0], elem_pos, elem_radius, sim.skin, kind, geom_cur,
+                                  motion, tri_start, tri_cur, wc_n, wc_wall, wc_tri, wc_tau)
             rebuilds += 1
         t1 = pc(); acc["build_pairs"] += t1 - t; t = t1  # noqa: E702
         n_pairs = sim._counters[1]

@@ -29,7 +29,8 @@ from beetdem.engine.neighbours import build_pairs
 from beetdem.engine.scene import Scene
 from beetdem.engine.step import NEEDS_CAPACITY, advance, compute_forces
 from beetdem.engine.wall_arrays import pack_walls
-from beetdem.engine.wall_candidates import MAX_WALL_CANDIDATES, build_wall_candidates
+from beetdem.engine.wall_candidates import (MAX_WALL_CANDIDATES, build_wall_candidates,
+                                            mesh_speed_bounds)
 from beetdem.engine.wall_kernels import update_wall_pose
 from beetdem.materials import rayleigh_time
 
@@ -166,6 +167,8 @@ class Simulation:
         self._wc_n = np.full(ne, -1, np.int64)      # wall candidates (wall_candidates.py)
         self._wc_wall = np.zeros((ne, MAX_WALL_CANDIDATES), np.int64)
         self._wc_tri = np.zeros((ne, MAX_WALL_CANDIDATES), np.int64)
+        self._wc_tau = np.zeros(len(w.kind))
+        self._mesh_speed = mesh_speed_bounds(w.kind, w.motion, w.tri_start, w.tri_ref)
 
     # ---- one step -----------------------------------------------------------------------
     def _tuples(self):
@@ -183,7 +186,7 @@ class Simulation:
         S = (self.slot_n, self.slot_key, self.slot_wall, self.slot_hist, self.slot_rhist,
              self.slot_force, self.slot_torque, self.slot_cp, self.slot_roll, self.slot_delta,
              self.slot_energy, self._cand_f, self._cand_i, self._new_f, self._new_i, self._overflow,
-             self._wc_n, self._wc_wall, self._wc_tri)
+             self._wc_n, self._wc_wall, self._wc_tri, self._wc_tau, self._mesh_speed)
         return B, E, P, W, S
 
     def _update_walls(self) -> None:
@@ -217,9 +220,9 @@ class Simulation:
         self._counters[2] += 1
         self.elem_pos_build[:] = self.elem_pos
         w = self.walls
-        build_wall_candidates(self.elem_pos, self.elem_radius, self.skin, w.kind, self.wall_geom_cur,
-                              w.motion, w.tri_start, self.tri_cur, self._wc_n, self._wc_wall,
-                              self._wc_tri)
+        build_wall_candidates(self.time, self.elem_pos, self.elem_radius, self.skin, w.kind,
+                              self.wall_geom_cur, w.motion, w.tri_start, self.tri_cur, self._wc_n,
+                              self._wc_wall, self._wc_tri, self._wc_tau)
 
     def _start(self) -> None:
         ne = len(self.elem_radius)

@@ -2,14 +2,18 @@
 
 At every neighbour-list rebuild each element gets the list of wall features it
 could touch before the next rebuild: a static plane or cylinder whose surface
-lies within r + skin of the element's centre, every triangle of a static mesh
-within r + skin, and every moving wall whole (a moving wall can come closer
-than the skin between rebuilds, so it is tested in full each step, as
-before).  Between rebuilds no element moves more than half the skin
-(:func:`beetdem.engine.integrate.element_positions` triggers the rebuild), so
-the list holds every contact :func:`beetdem.engine.contacts.wall_forces` can
-find; the contacts themselves are computed exactly as without the list, in the
-same order (walls ascending, triangles ascending), so results are unchanged.
+lies within r + skin of the element's centre, every triangle of a mesh (static
+or moving) within r + skin, and every moving plane or cylinder whole (an
+infinite rotating plane can sweep any distance, so it is tested in full each
+step, as before).  Between rebuilds no element moves more than half the skin
+(:func:`beetdem.engine.integrate.element_positions` triggers the rebuild), and
+no point of a moving mesh more than half the skin either: its displacement since
+the lists were built is bounded by Δτ·(|v| + |ω| max|x0 − pivot|)
+(:func:`mesh_walls_moved`), and the lists alone are rebuilt when that bound
+exceeds skin/2.  So the list holds every contact
+:func:`beetdem.engine.contacts.wall_forces` can find; the contacts themselves are
+computed exactly as without the list, in the same order (walls ascending,
+triangles ascending), so results are unchanged.
 
 Storage: ``wc_n[e]`` entries in ``wc_wall[e, :]`` (wall index) and
 ``wc_tri[e, :]`` (triangle index, or −1 for a whole wall).  An element with
@@ -53,10 +57,42 @@ def _near_cylinder(g, cx, cy, cz, reach, skin):
     return abs(q - g[6]) < reach
 
 
+@kernel
+def _active_time(t, motion, w):
+    """τ = clamp(t, start, stop) − start of wall w's motion [s]."""
+    return min(max(t, motion[w, 9]), motion[w, 10]) - motion[w, 9]
+
+
+def mesh_speed_bounds(kind, motion, tri_start, tri_ref):
+    """Upper bound of the speed of any point of each mesh wall [m/s]: |v| + |ω|·max|x0 − pivot|
+    over its reference vertices (0 for static meshes and for other walls).  Set-up, numpy."""
+    import numpy as np
+    out = np.zeros(len(kind))
+    for w in range(len(kind)):
+        if kind[w] != WALL_MESH or not np.any(motion[w, :6]):
+            continue
+        verts = tri_ref[tri_start[w]:tri_start[w + 1]].reshape(-1, 3)
+        arm = np.linalg.norm(verts - motion[w, 6:9], axis=1).max() if len(verts) else 0.0
+        out[w] = np.linalg.norm(motion[w, 0:3]) + np.linalg.norm(motion[w, 3:6]) * arm
+    return out
+
+
+@kernel
+def mesh_walls_moved(t, motion, speed_bound, wc_tau, limit):
+    """True if some moving mesh may have moved more than ``limit`` [m] since the lists were built."""
+    for w in range(speed_bound.shape[0]):
+        if speed_bound[w] > 0.0 and (_active_time(t, motion, w) - wc_tau[w]) * speed_bound[w] > limit:
+            return True
+    return False
+
+
 @kernel(parallel=True)
-def build_wall_candidates(elem_pos, elem_radius, skin, wall_kind, geom_cur, motion, tri_start,
-                          tri_cur, wc_n, wc_wall, wc_tri):
-    """Fill the candidate lists of every element (see the module docstring)."""
+def build_wall_candidates(t, elem_pos, elem_radius, skin, wall_kind, geom_cur, motion, tri_start,
+                          tri_cur, wc_n, wc_wall, wc_tri, wc_tau):
+    """Fill the candidate lists of every element (see the module docstring) at time t [s];
+    wc_tau[w] records each wall's active motion time at this build."""
+    for w in range(wall_kind.shape[0]):
+        wc_tau[w] = _active_time(t, motion, w)
     cap = wc_wall.shape[1]
     for e in prange(elem_pos.shape[0]):
         cx, cy, cz = elem_pos[e, 0], elem_pos[e, 1], elem_pos[e, 2]
@@ -64,7 +100,7 @@ def build_wall_candidates(elem_pos, elem_radius, skin, wall_kind, geom_cur, moti
         n = 0
         for w in range(wall_kind.shape[0]):
             kind = wall_kind[w]
-            if wall_is_moving(motion, w):
+            if kind != WALL_MESH and wall_is_moving(motion, w):
                 if n < cap:
                     wc_wall[e, n] = w
                     wc_tri[e, n] = ALL_WALLS

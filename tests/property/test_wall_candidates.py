@@ -1,7 +1,9 @@
 """The per-element wall candidate lists (engine/wall_candidates.py) change nothing.
 
 Random sphere and clump scenes in a box of static walls (a mesh prism, a mesh
-floor plate, an analytic plane and a cylinder) plus a moving plane: after a few
+floor plate, an analytic plane and a cylinder) plus a moving plane and two moving
+mesh plates (one tilting, one sliding; their lists are rebuilt when they may have
+moved half the skin): after a few
 hundred steps the element–wall kernel is called twice on copies of the same
 state — once with the candidate lists built at the last rebuild, once told to
 test every wall in full (wc_n = −1) — and must give bitwise identical contacts,
@@ -44,6 +46,11 @@ def _scene(seed):
     sc.add_wall(CylinderWall(base=(0, 0, 0), axis=(0, 0, 1), radius=0.18, height=0.3))
     sc.add_wall(PlaneWall(point=(0.19, 0, 0), normal=(-1, 0, 0),
                           motion=Motion(velocity=(-0.05, 0, 0), start=0.0, stop=10.0)))
+    sc.add_wall(rectangle((0, 0.17, 0.15), (0, -1, 0), (1, 0, 0), 0.4, 0.3,   # a tilting mesh plate
+                          motion=Motion(angular_velocity=(0.8, 0, 0), pivot=(0, 0.17, 0.0),
+                                        start=0.05, stop=10.0)))
+    sc.add_wall(rectangle((-0.17, 0, 0.15), (1, 0, 0), (0, 1, 0), 0.4, 0.3,   # a sliding one
+                          motion=Motion(velocity=(0.04, 0, 0.02), start=0.1, stop=10.0)))
     return Simulation(sc, threads=1)
 
 
@@ -57,7 +64,7 @@ def _wall_call(sim, S):
     _c.wall_forces(elem_pos, elem_radius, elem_body, pos, vel, vel_pred, w_half, w_pred, mass,
                    inertia, body_mat, sim.pair_table, sim.clip_normal, sim.dt, kind, wmat, geom_cur,
                    kin, tri_start, tri_cur, tri_vert, tri_edge, tri_key, edge_tris, edge_verts,
-                   edge_key, vert_key, vert_tri_start, vert_tris, *S)
+                   edge_key, vert_key, vert_tri_start, vert_tris, *S[:19])
     return S
 
 
