@@ -261,8 +261,8 @@ def resolve_contact(params, clip, dt, nx, ny, nz, delta, rstar, mstar, inertia_r
     predicted end-of-step; wh* / wp*: the same for relative angular
     velocity; spin_n: the pair's mean spin about n, ½(ω_i + ω_j)·n [rad/s] (a wall
     counts with its own angular velocity), which turns the tangential spring;
-    hist: δt and the stiffness that stored it (4 floats).  arm_i / arm_j: distance contact point → centre of mass of each
-    body (arm_j = 0 for a wall).
+    hist: δt and the stiffness that stored it (4 floats).  arm_i / arm_j:
+    distance contact point → centre of mass of each body (arm_j = 0 for a wall).
     Returns (fx, fy, fz, mx, my, mz, roll_i, roll_j, energy): force on i, epsd
     rolling torque on i (j gets −M), cdt rolling torque magnitudes of each body,
     elastic energy stored in the contact.

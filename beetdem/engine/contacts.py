@@ -82,7 +82,8 @@ def pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, 
         spin_n = 0.5 * ((w_half[bi, 0] + w_half[bj, 0]) * nx + (w_half[bi, 1] + w_half[bj, 1]) * ny
                         + (w_half[bi, 2] + w_half[bj, 2]) * nz)
         fx, fy, fz, mx, my, mz, roll_i, roll_j, energy = resolve_contact(
-            params, clip, dt, nx, ny, nz, delta, rstar, mstar, inertia_r, ux - qx, uy - qy, uz - qz, vx - sx, vy - sy, vz - sz,
+            params, clip, dt, nx, ny, nz, delta, rstar, mstar, inertia_r,
+            ux - qx, uy - qy, uz - qz, vx - sx, vy - sy, vz - sz,
             w_half[bi, 0] - w_half[bj, 0], w_half[bi, 1] - w_half[bj, 1],
             w_half[bi, 2] - w_half[bj, 2], w_pred[bi, 0] - w_pred[bj, 0],
             w_pred[bi, 1] - w_pred[bj, 1], w_pred[bi, 2] - w_pred[bj, 2], spin_n,

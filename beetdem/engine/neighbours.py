@@ -7,8 +7,9 @@ any thread count.  The pair arrays have a capacity with headroom; a build that
 needs more returns the required size and changes nothing, and Python grows the
 arrays.  Tangential and rolling history of pairs that survive a rebuild is
 carried over by looking j up in i's old row (the tangential history is 4 floats:
-δt and the stiffness that stored it, :func:`contact_law.tangential_mindlin`).  A column index (the pairs in
-which an element is j) is built serially for the per-body reduction.
+δt and the stiffness that stored it, :func:`contact_law.tangential_mindlin`).
+A column index (the pairs in which an element is j) is built serially for the
+per-body reduction.
 """
 
 import math
