@@ -124,13 +124,14 @@ ENERGY_TOL = 1e-5
 ENERGY_STEPS = 1000   # 0.38 s: two to four bounces of each body
 
 
-def _bouncing_run(u, e, mu):
+def _bouncing_run(u, e, mu, dt_fraction=0.2):
+    """The bouncing run over the same simulated time (ENERGY_STEPS steps at 0.2 T_R)."""
     bodies, walls = clumps_over_floor(u)
     inter = interactions(e[0], e[1], mu[0], mu[1], rolling_model="none", mu_r_bb=0.0, mu_r_bs=0.0)
-    sim = Simulation(build_scene(bodies, walls, GRAVITY, inter))
+    sim = Simulation(build_scene(bodies, walls, GRAVITY, inter), dt_fraction=dt_fraction)
     scale = sim.kinetic_energy() + float(np.sum(sim.mass * 9.81 * sim.pos[:, 2]))
     total, contact_free, touching = [], [], []
-    for _ in range(ENERGY_STEPS):
+    for _ in range(int(round(ENERGY_STEPS * 0.2 / dt_fraction))):
         sim.advance(1)
         mech = sim.kinetic_energy() + sim.potential_energy()
         total.append(mech + sim.elastic_energy())
@@ -170,8 +171,14 @@ def test_energy_between_contacts_never_increases(u, e, mu):
 def test_total_energy_never_increases_without_driven_walls(u, e, mu):
     """With e < 1, a static floor and rolling friction off, kinetic + gravitational
     + elastic_energy() never rises by more than ENERGY_TOL of the initial energy at
-    any step of a bouncing multi-body run."""
-    scale, total, _, _ = _bouncing_run(u, e, mu)
+    any step of a bouncing multi-body run.
+
+    Run at 0.05 T_R, not the default 0.2: the claim is about the contact law, and at
+    the default step velocity Verlet's own sampled-energy error of a weakly damped
+    (e ≈ 0.94) impact resolved by ~12 steps exceeds ENERGY_TOL even without friction
+    (the strict xfail below documents it); a quarter of the step brings that error
+    to ~1e-9 of the energy, so what remains is the tangential law's."""
+    scale, total, _, _ = _bouncing_run(u, e, mu, dt_fraction=0.05)
     assert _largest_rise(total) <= ENERGY_TOL * scale
 
 
