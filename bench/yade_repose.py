@@ -86,6 +86,9 @@ def parse_args(argv):
     p.add_argument("--cyl-height", type=float,
                    help="height [m] (trial 0.8, full 1.2); raised to the fill column's top if lower")
     p.add_argument("--lift-speed", type=float, default=0.05, help="[m/s] (default 0.05)")
+    p.add_argument("--lift-clearance", type=float, default=0.02,
+                   help="the lift stops when the lower edge is this far above the settled bed's top [m] "
+                        "(default 0.02; beetdem's repose test uses 0.05 above the current top)")
     p.add_argument("--ke-per-clump", type=float, default=1e-4,
                    help="rest threshold: mean kinetic energy per clump [J] (default 1e-4)")
     p.add_argument("--max-steps", type=int,
@@ -98,7 +101,8 @@ def parse_args(argv):
     args.cyl_diameter = args.cyl_diameter or (1.0 if full else 0.6)
     args.cyl_height = args.cyl_height or (1.2 if full else 0.8)
     args.max_steps = args.max_steps or (400_000 if full else 1500)
-    for name in ("clumps", "cyl_diameter", "cyl_height", "lift_speed", "ke_per_clump", "max_steps"):
+    for name in ("clumps", "cyl_diameter", "cyl_height", "lift_speed", "lift_clearance", "ke_per_clump",
+                 "max_steps"):
         if not getattr(args, name) > 0:
             p.error(f"--{name.replace('_', '-')} must be positive, got {getattr(args, name)}")
     args.mode = "full" if full else "trial"
@@ -241,7 +245,7 @@ def main(argv):
     O.engines[3].velocity, O.engines[3].dead = args.lift_speed, False
     p0 = O.bodies[cyl_ids[0]].state.pos[2]
     edge = lambda: cylinder_z_range(cyl_ids)[0]  # noqa: E731  lower edge of the cylinder [m]
-    z0, lift_to = edge(), bed_top + 0.02
+    z0, lift_to = edge(), bed_top + args.lift_clearance
     lift = run_phase(clump_ids, n_spheres, args.max_steps, lambda: edge() > lift_to)
     lift["cylinder_rise_m"] = O.bodies[cyl_ids[0]].state.pos[2] - p0
     O.engines[3].dead = True

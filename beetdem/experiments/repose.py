@@ -56,17 +56,21 @@ CYLINDER_WALLS = ("analytic", "mesh")
 class ReposeParams:
     """Inputs of one cylinder-lifting run (SI units).
 
-    Defaults are the full fidelity (issue 6: at most 2 min of one core);
-    :func:`repose_params` gives the quick one.  The paper does not state its
-    cylinder, number of beets or lift speed; these are beetdem's choices
-    (reference/paper/NOTES.md, "Beet–beet experiments").
+    Defaults are the full fidelity (issue 6: at most 2 min of one core; 48–51 s
+    of CPU measured); :func:`repose_params` gives the quick one.  The paper does
+    not state its cylinder, number of beets or lift speed; these are beetdem's
+    choices by the insensitivity study (reference/paper/NOTES.md, "Beet–beet
+    experiments"; ``reference/regenerated/repose_study_lift.csv``): halving
+    0.05 m/s changed the 5-seed mean by −0.40° (2·SE = 1.96°), 400 instead of
+    250 beets by +1.69° (2·SE 3.62°), a 0.55 m instead of 0.45 m radius by −1.31°
+    (2·SE 1.56°) — no difference detectable at those resolutions, 0.5° not resolved.
     """
 
     beet_beet: Interaction = BEET_BEET
     beet_steel: Interaction = BEET_STEEL
     n_beets: int = 250
     cylinder_radius: float = 0.45        # [m] inner radius
-    lift_speed: float = 0.10             # [m/s] (0.2 m/s was not quasi-static: NOTES.md)
+    lift_speed: float = 0.05             # [m/s] fastest speed whose halving is insensitive (NOTES.md)
     lift_clearance: float = 0.05         # [m] lower edge above the bed's top at the end of the lift
     seed: int = 0
     ke_per_beet: float = 1e-3            # [J] rest threshold (mean kinetic energy per beet)
@@ -99,12 +103,15 @@ class ReposeParams:
         return d
 
 
-QUICK = dict(n_beets=150, cylinder_radius=0.40)
-"""Quick fidelity: about half the beets (150 instead of 250) in a narrower cylinder
-(0.40 m instead of 0.45 m inner radius, both at least 5 beet diameters across so
-that high-friction beets do not arch in it); same lift speed, rest threshold,
-time step and measurement.  About half the cost of a full run; the pile is lower
-and its angle noisier (NOTES.md, "Beet–beet experiments")."""
+QUICK = dict(n_beets=200, cylinder_radius=0.40)
+"""Quick fidelity: 200 beets instead of 250 in a narrower cylinder (0.40 m instead
+of 0.45 m inner radius, both at least 5 beet diameters across so that
+high-friction beets do not arch in it); same lift speed, rest threshold, time
+step and measurement.  About 0.75 of the cost of a full run (38 s of CPU against
+50 s).  Chosen by the insensitivity study (NOTES.md, "Beet–beet experiments"): 200
+beets gave 30.35 ± 1.05° against full's 31.67 ± 0.52° (Δ −1.32°, 2·SE_Δ 2.33°:
+insensitive by the declared rule, 0.5° not resolved); the earlier 150 beets gave
+26.63 ± 1.42° (Δ −5.04°, 2·SE_Δ 3.03°: biased low)."""
 
 
 def repose_params(fidelity: str = "full", **overrides) -> ReposeParams:

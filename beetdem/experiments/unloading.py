@@ -82,7 +82,9 @@ class UnloadingParams:
 
 
 QUICK = dict(n_beets=150, container_radius=0.40)
-"""Quick fidelity: the quick cylinder-lifting test's beets and container."""
+"""Quick fidelity: 150 beets in a 0.40 m container (the quick cylinder-lifting
+test's before it became 200 beets; the unloading design is open — NOTES.md,
+unloading study — so it was not changed)."""
 
 
 def unloading_params(fidelity: str = "full", **overrides) -> UnloadingParams:

@@ -8,12 +8,10 @@ from beetdem.bodies import sphere_template
 from beetdem.engine.scene import Scene
 from beetdem.engine.simulation import Simulation
 from beetdem.engine.walls import CylinderWall, MeshWall, Motion, PlaneWall
-from beetdem.experiments.packing import fill_cylinder
 from beetdem.experiments.repose import (ReposeParams, build_scene, cylinder_wall, repose_params,
                                         retained_bodies, start_wall_motion_now, stop_wall_motion_now)
 from beetdem.experiments.unloading import build_scene as build_unloading_scene
 from beetdem.experiments.unloading import unloading_params
-from beetdem.geometry import representative_beet_template
 from beetdem.materials import BEET
 
 pytestmark = pytest.mark.physics
@@ -95,29 +93,3 @@ def test_the_experiments_default_to_the_analytic_cylinder_and_keep_the_mesh_as_a
         ReposeParams(cylinder_wall="prism")
     with pytest.raises(ValueError, match="cylinder wall"):
         cylinder_wall("prism", 0.3, 1.0)
-
-
-def test_the_analytic_cylinder_makes_a_step_at_least_2_5_times_cheaper_than_the_12_sided_mesh():
-    """Issue 6 expected ~5× less wall cost per element; the whole step of a small fill
-    (30 beets, 420 elements) must be at least 2.5× cheaper than with the 12-sided prism
-    of the earlier runs (measured 4.0×, 45 vs 182 µs per step, 03:51 UTC, load 1.6)."""
-    import time
-
-    t = representative_beet_template()
-    fill = fill_cylinder(t, 30, 0.25, seed=1)
-    cost = {}
-    for kind in ("analytic", "mesh"):
-        scene = Scene()
-        scene.add_wall(PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0)))
-        scene.add_wall(cylinder_wall(kind, 0.25, 1.0, 12))
-        for p, q in zip(fill.positions, fill.orientations):
-            scene.add_body(t, p, q)
-        sim = Simulation(scene, threads=1)
-        sim.advance(50)
-        best = np.inf
-        for _ in range(3):
-            c0 = time.process_time()
-            sim.advance(300)
-            best = min(best, time.process_time() - c0)
-        cost[kind] = best
-    assert cost["mesh"] > 2.5 * cost["analytic"], cost

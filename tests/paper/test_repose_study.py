@@ -1,0 +1,91 @@
+"""The cylinder-lifting defaults follow from the recorded insensitivity study by the rule
+declared before it ran (issue 6 item 1; reference/paper/NOTES.md, "Studies with the
+analytic cylinder"; rows in reference/regenerated/repose_study_lift.csv)."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from beetdem.experiments.repose import repose_params
+from beetdem.reference import reference_dir
+
+pytestmark = pytest.mark.paper
+
+FULL = dict(fidelity="full", cylinder_wall="analytic")
+
+
+@pytest.fixture(scope="module")
+def study():
+    return pd.read_csv(reference_dir("regenerated") / "repose_study_lift.csv")
+
+
+def _point(study, **sel):
+    g = study
+    for k, v in sel.items():
+        g = g[g[k] == v]
+    a = g.angle_deg.to_numpy(float)
+    assert len(a) >= 3, f"fewer than 3 seeds at {sel}"
+    return a.mean(), a.std(ddof=1) / np.sqrt(len(a))
+
+
+def insensitive(p1, p2) -> bool:
+    """The declared rule: |Δ| < max(0.5°, 2·SE_Δ), SE_Δ = √(SE₁² + SE₂²)."""
+    (m1, s1), (m2, s2) = p1, p2
+    return abs(m2 - m1) < max(0.5, 2.0 * np.hypot(s1, s2))
+
+
+def test_the_rule_flags_a_difference_larger_than_its_noise():
+    assert insensitive((30.0, 0.5), (31.0, 0.5))       # 1.0 < 2·0.71
+    assert not insensitive((30.0, 0.2), (31.0, 0.2))   # 1.0 > 2·0.28
+    assert insensitive((30.0, 0.05), (30.4, 0.05))     # 0.4 < 0.5
+
+
+def test_default_lift_speed_is_the_fastest_whose_halving_is_insensitive(study):
+    full = repose_params("full")
+    speeds = sorted(set(study[(study.study == "lift-speed") & (study.n_beets == full.n_beets)].lift_speed_mm_s),
+                    reverse=True)
+    runs = study[study.study == "lift-speed"]
+    sel = dict(FULL, n_beets=full.n_beets, cylinder_radius_mm=full.cylinder_radius * 1e3)
+    chosen = None
+    for v in speeds:
+        if v / 2 in speeds and insensitive(_point(runs, **sel, lift_speed_mm_s=v),
+                                           _point(runs, **sel, lift_speed_mm_s=v / 2)):
+            chosen = v
+            break
+    assert chosen is not None, "no tried lift speed is insensitive to halving"
+    assert full.lift_speed * 1e3 == pytest.approx(chosen)
+    assert repose_params("quick").lift_speed == full.lift_speed
+
+
+def test_full_fidelity_number_of_beets_and_radius_are_insensitive_at_that_speed(study):
+    full = repose_params("full")
+    v = full.lift_speed * 1e3
+    base = _point(study, **FULL, n_beets=full.n_beets, cylinder_radius_mm=full.cylinder_radius * 1e3,
+                  lift_speed_mm_s=v)
+    more = study[(study.study == "n-beets") & (study.lift_speed_mm_s == v)]
+    wider = study[(study.study == "radius") & (study.lift_speed_mm_s == v)]
+    assert len(more) >= 3 and len(wider) >= 3
+    assert set(more.n_beets) == {int(more.n_beets.iloc[0])} and more.n_beets.iloc[0] > full.n_beets
+    assert wider.cylinder_radius_mm.iloc[0] > full.cylinder_radius * 1e3
+    assert insensitive(base, _point(more, **FULL))
+    assert insensitive(base, _point(wider, **FULL))
+
+
+def test_a_full_fidelity_run_takes_at_most_two_minutes_of_one_core(study):
+    full = repose_params("full")
+    runs = study[(study.fidelity == "full") & (study.cylinder_wall == "analytic")
+                 & (study.n_beets == full.n_beets) & (study.cylinder_radius_mm == full.cylinder_radius * 1e3)
+                 & (study.lift_speed_mm_s == full.lift_speed * 1e3)]
+    assert len(runs) >= 3 and runs.cpu_seconds.max() <= 120.0
+
+
+def test_quick_fidelity_is_insensitive_against_full_and_cheaper(study):
+    full, quick = repose_params("full"), repose_params("quick")
+    v = full.lift_speed * 1e3
+    base = _point(study, **FULL, n_beets=full.n_beets, cylinder_radius_mm=full.cylinder_radius * 1e3,
+                  lift_speed_mm_s=v)
+    q = study[(study.fidelity == "quick") & (study.n_beets == quick.n_beets)
+              & (study.cylinder_radius_mm == quick.cylinder_radius * 1e3) & (study.lift_speed_mm_s == v)]
+    assert insensitive(base, _point(q, cylinder_wall="analytic"))
+    f = study[(study.study == "lift-speed") & (study.lift_speed_mm_s == v)]
+    assert q.cpu_seconds.mean() < f.cpu_seconds.mean()
