@@ -1,0 +1,53 @@
+"""The unloading design against the pile rule declared before its study ran (issue 6
+item 5; reference/paper/NOTES.md, "Studies with the analytic cylinder"; rows in
+reference/regenerated/unloading_study.csv).  The rule looks at the heap's shape, never
+at its angle: (i) height >= 3 equivalent beet diameters, (ii) at most 10 % lone beets,
+(iv) every beet has left the container."""
+
+import pandas as pd
+import pytest
+
+from beetdem.experiments.unloading import unloading_params
+from beetdem.reference import reference_dir
+
+pytestmark = pytest.mark.paper
+
+
+@pytest.fixture(scope="module")
+def study():
+    return pd.read_csv(reference_dir("regenerated") / "unloading_study.csv")
+
+
+def is_pile(runs: pd.DataFrame) -> bool:
+    """The declared rule on the mean over seeds (criteria i, ii and iv)."""
+    return bool(runs.pile_height_diameters.mean() >= 3.0
+                and (runs.detached_beets / runs.n_beets).mean() <= 0.10
+                and runs.retained_beets.max() == 0)
+
+
+def test_the_rule_reads_the_shape_of_the_heap():
+    ok = pd.DataFrame(dict(pile_height_diameters=[4.0, 4.2], detached_beets=[20, 22], n_beets=[250, 250],
+                           retained_beets=[0, 0]))
+    assert is_pile(ok)
+    assert not is_pile(ok.assign(pile_height_diameters=[2.8, 2.9]))
+    assert not is_pile(ok.assign(detached_beets=[40, 45]))
+    assert not is_pile(ok.assign(retained_beets=[0, 3]))
+
+
+def test_the_study_tried_each_declared_release_height_with_three_seeds(study):
+    runs = study[study.study == "release-height"]
+    assert sorted(set(runs.release_height_mm)) == [200, 400, 800]
+    assert runs.groupby("release_height_mm").size().min() >= 3
+
+
+@pytest.mark.xfail(strict=True, reason="no declared candidate (release 0.8 / 0.4 / 0.2 m, 250 beets) forms a pile by "
+                                        "the rule: 0.8 m is 2.9 d high with 22 % lone beets, 0.4 m has 16 % lone "
+                                        "beets, 0.2 m leaves 60 % in the container (NOTES.md, unloading study)")
+def test_the_default_unloading_design_forms_a_pile_by_the_declared_rule(study):
+    p = unloading_params("full")
+    runs = study[(study.study == "release-height") & (study.n_beets == p.n_beets)
+                 & (study.container_radius_mm == p.container_radius * 1e3)
+                 & (study.release_height_mm == p.release_height * 1e3)
+                 & (study.door_speed_mm_s == p.door_speed * 1e3)]
+    assert len(runs) >= 3
+    assert is_pile(runs)
