@@ -72,10 +72,10 @@ class ValidationRuns:
 
 PAPER_VALIDATION_RUNS = ValidationRuns(drop=3, slide=3, roll=5)   # Sections 3.1-3.3
 # beetdem's default: replicate std at the calibrated values, measured with 40 seeds per drop
-# height and 80 rolls (drop_study_replicates.csv, roll_study_replicates.csv): drop 11-13 mm
-# (CV 12-13 %), roll 75 mm (CV 12 %), slide 0.014 deg.  Standard error s/sqrt(n) of the mean:
-# roll 150 runs -> 0.9 % of 656.3 mm; drop 40 per height -> 1.8 % (1 % would need ~130 per
-# height, ~3x the whole pipeline's budget of 3 min on 2 cores); slide 3 runs -> 0.02 %.
+# height and 80 rolls (drop_study_replicates.csv, roll_study_replicates.csv; commit 07bd0b8):
+# drop 11-13 mm (CV 12 %), roll 73 mm (CV 12 %), slide 0.015 deg.  Standard error s/sqrt(n) of
+# the mean: roll 150 runs -> 0.9 % of 656.3 mm; drop 40 per height -> 1.7-1.8 % (1 % would need
+# ~120-130 per height, beyond the pipeline's 3-minute budget on 2 cores); slide 3 runs -> 0.02 %.
 VALIDATION_RUNS = ValidationRuns(drop=40, slide=3, roll=150)
 
 

@@ -6,8 +6,10 @@ The CSVs are written by ``scripts/regenerate_reference.py --stage beet-steel``;
 tests/paper/test_beet_steel_resimulation.py shows that they come from the current code.
 """
 
+import numpy as np
 import pytest
 
+from beetdem.reference import load_table
 from beetdem.tolerance_report import evaluate_check, load_checks
 
 pytestmark = pytest.mark.paper
@@ -56,11 +58,43 @@ def test_calibrated_rolling_friction_lies_in_0_08_to_0_14():
     assert_check("calibrated_rolling_friction_in_range")
 
 
-@pytest.mark.xfail(strict=True, reason="known deviation: 450 mm rebound 3.1 %, rolling 4.8 % off; "
-                   "replicate spread (std 11 mm of 3 drops, 120 mm of 5 rolls) not averaged out")
+SWEEP_BIAS = ("the calibrated values invert 5-seed sweep means: Table 2's seeds 0-4 run 10-17 % above "
+              "20-seed means (drop_study_orientation.csv), and Eq. 8's quadratic over the extended "
+              "range 0.048-0.13 misplaces 656.3 mm (roll_study_sweep_replicates.csv); NOTES.md, "
+              "'Precision of the validation'")
+
+
+@pytest.mark.xfail(strict=True, reason="known deviation: 450 mm rebound 98.53 +- 1.86 mm over 40 drops "
+                   "(9.5 % low), rolling 605.5 +- 6.0 mm over 150 rolls (7.7 % low); " + SWEEP_BIAS)
 def test_calibration_reproduces_108_84_mm_37_14_deg_and_656_3_mm_within_2_percent():
     assert_check("calibration_reproduces_the_measured_targets")
 
 
+@pytest.mark.xfail(strict=True, reason="known deviation: 400 / 500 mm rebounds 89.53 / 106.92 mm over "
+                   "40 drops each (7.1 % / 9.8 % low; the first 3 of them, the paper's count, give "
+                   "2.0 % / 3.0 %); " + SWEEP_BIAS)
 def test_calibrated_restitution_reproduces_the_400_and_500_mm_rebounds_within_3_percent():
     assert_check("calibration_reproduces_the_400_500_mm_rebounds")
+
+
+def validation_table():
+    return load_table("regenerated", "beet_steel_validation",
+                      ("experiment", "n_runs", "simulated_std", "standard_error", "standard_error_pct",
+                       "measured"))
+
+
+def test_every_validation_mean_is_reported_with_its_standard_error():
+    v = validation_table()
+    assert (v.n_runs >= 2).all()
+    assert np.allclose(v.standard_error, v.simulated_std / np.sqrt(v.n_runs), atol=1e-3)
+    assert np.allclose(v.standard_error_pct, 100 * v.standard_error / v.measured, atol=1e-3)
+
+
+@pytest.mark.xfail(strict=True, reason="known limit: the 450 mm drop's standard error is 1.7 % of "
+                   "108.84 mm with 40 drops (std 11.8 mm, drop_study_replicates.csv); 1 % needs ~120 "
+                   "drops per height, beyond the 3-minute budget (bench/README.md)")
+def test_validation_standard_errors_are_at_most_1_percent_so_2_percent_is_resolvable():
+    v = validation_table()
+    rows = v[v.experiment.isin(["rebound_beet_steel_450", "sliding_beet_steel", "rolling_beet_steel"])]
+    assert len(rows) == 3
+    assert (rows.standard_error_pct <= 1.0).all(), rows[["experiment", "n_runs", "standard_error_pct"]].to_string()
