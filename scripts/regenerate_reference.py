@@ -92,7 +92,8 @@ def stage_beet_steel(args, outdir: Path) -> list[Path]:
     wall = time.perf_counter() - t0
     settings = {"jobs": args.jobs, "wall_seconds": round(wall, 1),
                 "store": args.store,  # finished runs reused from it are not re-timed
-                "replicates": bs.REPLICATES, "validation_seed": bs.VALIDATION_SEED,
+                "replicates": {name: spec.replicates for name, spec in bs.SWEEPS.items()},
+                "validation_runs": asdict(bs.VALIDATION_RUNS), "validation_seed": bs.VALIDATION_SEED,
                 "max_extension_steps": bs.MAX_EXTENSION,
                 "drop_defaults": asdict(drop.DropParams()), "slide_defaults": asdict(slide.SlideParams()),
                 "roll_defaults": asdict(roll.RollParams()),

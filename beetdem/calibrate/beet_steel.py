@@ -1,10 +1,14 @@
 """The paper's beet–steel calibration (Sections 2.2.1, 3.1–3.3): sweeps, Eqs. 6–8, validation.
 
 1. **Sweeps** (the paper's designs): Table 2, drop at H0 = 450 mm over
-   e = 0.41, 0.45, 0.49, 0.53, 0.56 (5 replicates each — the paper does not say
+   e = 0.41, 0.45, 0.49, 0.53, 0.56 (20 replicates each — the paper does not say
    how many it ran; the mean is used); Table 3, tilting plate over
    μs = 0.55 … 0.95 (7 values × 5 replicates, e = 0.517, μr = 0); Table 4,
-   incline rolling over μr = 0.090 … 0.130 (7 × 5, e = 0.517, μs = 0.757).
+   incline rolling over μr = 0.090 … 0.130 (7 × 20, e = 0.517, μs = 0.757).
+   Tables 2 and 4 take :data:`SHAPE_SWEEP_REPLICATES` = 20: their responses
+   spread ~12 % between orientation seeds and the means of seeds 0–4 sat 10–17 %
+   above the 20-seed means (drop_study_orientation.csv), a bias the inversion
+   carried into the calibrated value; sliding spreads 0.015° and keeps 5.
    Replicate k has seed k (orientation perturbation only).
 2. **Fit** y = a x² + b x + c to the replicate means (:func:`beetdem.stats.fit_quadratic`)
    and **invert** it at the *measured* bench values 108.84 mm, 37.14°, 656.3 mm.
@@ -12,8 +16,13 @@
    over the paper's design, the design is extended on the side the target
    lies, one step at a time with the design's end spacing (e.g. 0.56 → 0.59 →
    0.62 …), at most ``MAX_EXTENSION`` steps; the extension is recorded (rows
-   marked ``extension``) and the fit uses all rows; the paper's rows stay in
-   the comparison with the paper.
+   marked ``extension``); the paper's rows stay in the comparison with the paper.
+   The quadratic is fitted to as many consecutive rows as the paper's design has
+   (7 for Table 4), the window centred on where the means cross the target
+   (:func:`fit_window`): one quadratic over the paper's range *plus* six extension
+   steps misplaced the target by ~8 % of the rolling distance (NOTES.md), while the
+   paper's own quadratic spans its 7-point design around its target.  Without an
+   extension the window is the whole design, as in the paper.
 4. **Validation** at the calibrated value, every other setting as in its
    sweep: drop at H0 = 400, 450, 500 mm, sliding, rolling, each with
    :class:`ValidationRuns` independent replicates (seeds 1000, 1001, …; default
@@ -46,6 +55,7 @@ __all__ = ["SWEEPS", "SweepSpec", "SweepTable", "BeetSteelCalibration", "run_swe
 
 MAX_EXTENSION = 8
 REPLICATES = 5
+SHAPE_SWEEP_REPLICATES = 20   # Tables 2 and 4: see the module docstring, item 1
 VALIDATION_SEED = 1000
 
 
@@ -97,13 +107,15 @@ class SweepSpec:
 
 SWEEPS = {
     "table2": SweepSpec("table2", "eq6", "restitution", (0.41, 0.45, 0.49, 0.53, 0.56),
-                        "rebound_height", 1e3, "mm", "restitution_x1", "rebound_height_y1_mm"),
+                        "rebound_height", 1e3, "mm", "restitution_x1", "rebound_height_y1_mm",
+                        SHAPE_SWEEP_REPLICATES),
     "table3": SweepSpec("table3", "eq7", "static_friction",
                         (0.55, 0.62, 0.69, 0.76, 0.83, 0.90, 0.95), "sliding_angle_deg", 1.0,
                         "deg", "static_friction_x2", "inclination_angle_y2_deg"),
     "table4": SweepSpec("table4", "eq8", "rolling_friction",
                         (0.090, 0.097, 0.103, 0.110, 0.117, 0.123, 0.130), "rolling_distance",
-                        1e3, "mm", "rolling_friction_x3", "rolling_distance_y3_mm"),
+                        1e3, "mm", "rolling_friction_x3", "rolling_distance_y3_mm",
+                        SHAPE_SWEEP_REPLICATES),
 }
 
 _EXPERIMENT = {"table2": (drop.run_drop, drop.DropParams()),
@@ -189,9 +201,33 @@ def sweep_and_fit(spec: SweepSpec, target: float, jobs=None, store=None,
         note = (f"target {target:g} {spec.unit} outside the means over the paper's design; "
                 f"extended {'upwards' if side == 'up' else 'downwards'} by {abs(step):g} "
                 f"to x = {', '.join(f'{x:g}' for x in ext)}")
-    curve = fit_quadratic([r.x for r in rows], [r.mean for r in rows])
+    window = fit_window(rows, target, len(spec.design))
+    curve = fit_quadratic([r.x for r in window], [r.mean for r in window])
     calibrated = curve.inverse(target)
+    if len(window) < len(rows):
+        note += (f"; quadratic fitted to the {len(window)} rows x = {window[0].x:g} … "
+                 f"{window[-1].x:g} around the target")
     return SweepTable(spec, tuple(rows), curve, target, float(calibrated), note)
+
+
+def fit_window(rows, target: float, size: int) -> list:
+    """``size`` consecutive rows (sorted by x) centred on where the means cross ``target``.
+
+    The crossing is the first adjacent pair of rows whose means bracket the target
+    (else the row nearest to it); the window starts ``size // 2`` rows below the
+    crossing's lower row, clamped to the table.  All rows when there are no more
+    than ``size``."""
+    rows = sorted(rows, key=lambda r: r.x)
+    if size < 3:
+        raise ValueError(f"a quadratic needs a window of at least 3 rows, got {size}")
+    if len(rows) <= size:
+        return rows
+    means = np.array([r.mean for r in rows])
+    k = next((i for i in range(len(rows) - 1)
+              if min(means[i], means[i + 1]) <= target <= max(means[i], means[i + 1])),
+             int(np.argmin(np.abs(means - target))))
+    start = min(max(k - (size - 1) // 2, 0), len(rows) - size)
+    return rows[start:start + size]
 
 
 @dataclass(frozen=True)

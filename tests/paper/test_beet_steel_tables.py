@@ -30,7 +30,7 @@ def assert_check(name):
         for r in bad)
 
 
-@pytest.mark.xfail(strict=True, reason="known deviation: rows 23-43 % below EDEM; " + CLUMP)
+@pytest.mark.xfail(strict=True, reason="known deviation: rows 30-52 % below EDEM (20 seeds per row); " + CLUMP)
 def test_table2_rebound_heights_within_20_percent_of_the_paper():
     assert_check("table2_rebound_heights")
 
@@ -39,12 +39,12 @@ def test_table3_sliding_angles_within_half_a_degree_of_the_paper():
     assert_check("table3_sliding_angles")
 
 
-@pytest.mark.xfail(strict=True, reason="known deviation: rows 41-49 % below EDEM; " + CLUMP)
+@pytest.mark.xfail(strict=True, reason="known deviation: rows 41-48 % below EDEM (20 seeds per row); " + CLUMP)
 def test_table4_rolling_distances_within_20_percent_of_the_paper():
     assert_check("table4_rolling_distances")
 
 
-@pytest.mark.xfail(strict=True, reason="known deviation: e = 0.586 (sweep extended to 0.59); " + CLUMP)
+@pytest.mark.xfail(strict=True, reason="known deviation: e = 0.605 (sweep extended to 0.62); " + CLUMP)
 def test_calibrated_restitution_lies_in_the_measured_range_0_41_to_0_56():
     assert_check("calibrated_restitution_in_measured_range")
 
@@ -53,26 +53,22 @@ def test_calibrated_static_friction_lies_in_the_measured_range():
     assert_check("calibrated_static_friction_in_measured_range")
 
 
-@pytest.mark.xfail(strict=True, reason="known deviation: mu_r = 0.054 (sweep extended to 0.048); " + CLUMP)
+@pytest.mark.xfail(strict=True, reason="known deviation: mu_r = 0.0554 (sweep extended to 0.048); " + CLUMP)
 def test_calibrated_rolling_friction_lies_in_0_08_to_0_14():
     assert_check("calibrated_rolling_friction_in_range")
 
 
-SWEEP_BIAS = ("the calibrated values invert 5-seed sweep means: Table 2's seeds 0-4 run 10-17 % above "
-              "20-seed means (drop_study_orientation.csv), and Eq. 8's quadratic over the extended "
-              "range 0.048-0.13 misplaces 656.3 mm (roll_study_sweep_replicates.csv); NOTES.md, "
-              "'Precision of the validation'")
+SWEEP_FIT = ("Table 4's 20-seed rows plateau between mu_r = 0.055 and 0.069 (610, 622, 587 mm) after "
+             "734 mm at 0.048, so the quadratic (7 rows around the target) puts 656.3 mm at "
+             "mu_r = 0.0554 where the response is ~600 mm; NOTES.md, 'Precision of the validation'")
 
 
-@pytest.mark.xfail(strict=True, reason="known deviation: 450 mm rebound 98.53 +- 1.86 mm over 40 drops "
-                   "(9.5 % low), rolling 605.5 +- 6.0 mm over 150 rolls (7.7 % low); " + SWEEP_BIAS)
+@pytest.mark.xfail(strict=True, reason="known deviation: rolling 599.3 +- 5.0 mm over 150 rolls (8.7 % low; "
+                   "the 450 mm rebound passes: 107.37 +- 1.96 mm over 40 drops, 1.35 %); " + SWEEP_FIT)
 def test_calibration_reproduces_108_84_mm_37_14_deg_and_656_3_mm_within_2_percent():
     assert_check("calibration_reproduces_the_measured_targets")
 
 
-@pytest.mark.xfail(strict=True, reason="known deviation: 400 / 500 mm rebounds 89.53 / 106.92 mm over "
-                   "40 drops each (7.1 % / 9.8 % low; the first 3 of them, the paper's count, give "
-                   "2.0 % / 3.0 %); " + SWEEP_BIAS)
 def test_calibrated_restitution_reproduces_the_400_and_500_mm_rebounds_within_3_percent():
     assert_check("calibration_reproduces_the_400_500_mm_rebounds")
 
@@ -90,8 +86,9 @@ def test_every_validation_mean_is_reported_with_its_standard_error():
     assert np.allclose(v.standard_error_pct, 100 * v.standard_error / v.measured, atol=1e-3)
 
 
-@pytest.mark.xfail(strict=True, reason="known limit: the 450 mm drop's standard error is 1.7 % of "
-                   "108.84 mm with 40 drops (std 11.8 mm, drop_study_replicates.csv); 1 % needs ~120 "
+@pytest.mark.xfail(strict=True, reason="known limit: the 450 mm drop's standard error is 1.8 % of "
+                   "108.84 mm with 40 drops at e = 0.605 (std 12.4 mm; 11.8 mm at e = 0.586 in "
+                   "drop_study_replicates.csv); 1 % needs ~120-150 "
                    "drops per height, beyond the 3-minute budget (bench/README.md)")
 def test_validation_standard_errors_are_at_most_1_percent_so_2_percent_is_resolvable():
     v = validation_table()
