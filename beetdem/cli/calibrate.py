@@ -71,7 +71,8 @@ def beet_steel(args) -> int:
     print("\nvalidation at the calibrated values (Eq. 5):")
     for v in cal.validation:
         print(f"  {v.experiment:24s} measured {v.measured:8.2f} {v.unit:3s} simulated {v.mean:8.2f} "
-              f"± {v.std:6.2f} (n = {len(v.runs)})  error {v.relative_error_pct:5.2f} %")
+              f"± {v.standard_error:5.2f} (standard error; std {v.std:6.2f}, n = {len(v.runs)})  "
+              f"error {v.relative_error_pct:5.2f} %")
     print(f"\nwall time {wall:.0f} s")
     if args.plot:
         for path in bs.plot_fits(cal, args.plot):
