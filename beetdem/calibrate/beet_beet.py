@@ -379,10 +379,12 @@ def _summary(name, x, res, measured) -> dict:
 
 
 def insensitivity_study(jobs: int | None = None, store=None, progress: bool = True,
-                        beet_steel: Interaction = BEET_STEEL, speeds=(0.2, 0.1), seeds=(0, 1, 2)) -> pd.DataFrame:
+                        beet_steel: Interaction = BEET_STEEL, speeds=(0.1, 0.05, 0.025), seeds=(0, 1, 2, 3, 4)) -> pd.DataFrame:
     """Angle at the paper's beet–beet parameters for both fidelities (number of beets and
     cylinder) × lift ``speeds`` [m/s] × packing ``seeds`` — issue 6's check that the
-    angle depends on neither by more than 0.5°.  One row per run."""
+    angle depends on neither by more than 0.5°.  One row per run.  The recorded study
+    (reference/regenerated/repose_insensitivity.csv, NOTES.md) used these speeds and seeds
+    through bench/repose_study.py."""
     from dataclasses import replace
 
     plist, rows = [], []

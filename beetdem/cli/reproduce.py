@@ -37,7 +37,7 @@ def register(subparsers) -> None:
                               description=__doc__.splitlines()[0])
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--quick", dest="fidelity", action="store_const", const="quick",
-                      help="quick fidelity: 150 beets per pile in a 0.40 m cylinder (default)")
+                      help="quick fidelity: 200 beets per pile in a 0.40 m cylinder (default)")
     mode.add_argument("--full", dest="fidelity", action="store_const", const="full",
                       help="full fidelity (250 beets per pile in a 0.45 m cylinder)")
     p.set_defaults(fidelity="quick")

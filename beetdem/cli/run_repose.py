@@ -6,7 +6,7 @@ unload  unloading stand-in (section 3.4.6): beets released from a container 0.8 
         a sliding bottom door
 
 Beet–beet e, μs, μr default to the paper's calibrated 0.534, 0.728, 0.080; beet–steel to
-0.508, 0.757, 0.099.  ``--quick`` uses 120 beets instead of 250.
+0.508, 0.757, 0.099.  ``--quick`` uses 200 beets in a 0.40 m cylinder instead of 250 in 0.45 m.
 """
 
 from __future__ import annotations
@@ -21,13 +21,13 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("pile", help="cylinder-lifting or unloading pile test (angle of repose)",
                               description=__doc__.splitlines()[0])
     p.add_argument("test", choices=("lift", "unload"))
-    p.add_argument("--quick", action="store_true", help="quick fidelity (120 beets, narrower cylinder)")
+    p.add_argument("--quick", action="store_true", help="quick fidelity (200 beets, 0.40 m cylinder instead of 250, 0.45 m)")
     p.add_argument("--restitution", type=float, default=None, help="beet–beet e (0.534)")
     p.add_argument("--static-friction", type=float, default=None, help="beet–beet μs (0.728)")
     p.add_argument("--rolling-friction", type=float, default=None, help="beet–beet μr (0.080)")
     p.add_argument("--beets", type=int, default=None, help="number of beets (full 250, quick 120)")
     p.add_argument("--radius-mm", type=float, default=None, help="cylinder inner radius [mm] (350, quick 300)")
-    p.add_argument("--lift-speed-mm-s", type=float, default=None, help="lift only: lift speed [mm/s] (100)")
+    p.add_argument("--lift-speed-mm-s", type=float, default=None, help="lift only: lift speed [mm/s] (50)")
     p.add_argument("--seed", type=int, default=0, help="packing seed of the first replicate (0)")
     p.add_argument("--replicates", type=int, default=1, help="replicates (seeds seed, seed+1, …)")
     p.add_argument("--jobs", type=int, default=1, help="worker processes (1)")
