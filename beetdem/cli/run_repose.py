@@ -25,7 +25,7 @@ def register(subparsers) -> None:
     p.add_argument("--restitution", type=float, default=None, help="beet–beet e (0.534)")
     p.add_argument("--static-friction", type=float, default=None, help="beet–beet μs (0.728)")
     p.add_argument("--rolling-friction", type=float, default=None, help="beet–beet μr (0.080)")
-    p.add_argument("--beets", type=int, default=None, help="number of beets (full 250, quick 200)")
+    p.add_argument("--beets", type=int, default=None, help="number of beets (lift: 250, quick 200; unload: 250, quick 150)")
     p.add_argument("--radius-mm", type=float, default=None, help="cylinder or container inner radius [mm] (lift: 450, quick 400; unload: 450, quick 400)")
     p.add_argument("--lift-speed-mm-s", type=float, default=None, help="lift only: lift speed [mm/s] (50)")
     p.add_argument("--seed", type=int, default=0, help="packing seed of the first replicate (0)")
