@@ -83,20 +83,24 @@ def test_table8_is_the_anova_of_eq9_fitted_to_table7(t7):
     assert t8.loc["Total", "sum_of_squares"] == pytest.approx(np.sum((surf.response - surf.response.mean()) ** 2), rel=1e-3)
 
 
-QUICK_FAILURES = {
-    "table8_model_significant": "quick fidelity: p = 0.11 — the single-run packing noise (centre "
-                                "replicates' pure error 42.8 %^2) is as large as the effects over the box",
-    "repose_iso_recommended_reproduces_measured": "quick fidelity: 24.93 deg +- 2.06 (20.6 %) at the "
-                                                  "recommended point (the angle model's R^2 is 0.52)",
-    "unloading_validation": "quick fidelity: the sliding-door unloading pile of 150 beets spreads to "
-                            "13.2 deg (58.5 %) at the Eq. 10 parameters",
-    "unloading_validation_recommended": "quick fidelity: 12.8 deg +- 1.8 (59.6 %) at the recommended set",
+KNOWN_FAILURES = {   # full fidelity (250 beets, 0.45 m, 50 mm/s), measured at the regeneration of 05:30 UTC
+    "table8_model_significant": "full fidelity: p = 0.75 — one pile per design point; the 9 centre "
+                                "replicates spread 28.3-37.9 deg (pure error 42.2 %^2) against effects of "
+                                "1-3 deg over the box: the design needs replicated points",
+    "repose_optimum_reproduces_measured": "full fidelity: 36.87 deg +- 3.75 (17.4 %) at the Eq. 10 optimum "
+                                          "(0.516, 0.716, 0.107), a corner the insignificant model extrapolates to",
+    "repose_iso_recommended_reproduces_measured": "full fidelity: 30.87 deg +- 1.38 (1.73 %) at the "
+                                                  "recommended point (0.596, 0.804, 0.090): within 2 %, not 1 %",
+    "unloading_validation": "no valid unloading design: the released beets roll off bare steel into a "
+                            "~3-diameter mound and a one-beet apron (13.5 deg, 57.6 %; NOTES.md, "
+                            "test_unloading_study.py)",
+    "unloading_validation_recommended": "no valid unloading design (11.3 deg, 64.4 %, at the recommended set)",
 }
 
 
 def _claim(name):
-    if name in QUICK_FAILURES:
-        return pytest.param(name, marks=pytest.mark.xfail(strict=True, reason=QUICK_FAILURES[name]))
+    if name in KNOWN_FAILURES:
+        return pytest.param(name, marks=pytest.mark.xfail(strict=True, reason=KNOWN_FAILURES[name]))
     return name
 
 
