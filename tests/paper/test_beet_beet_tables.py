@@ -83,18 +83,15 @@ def test_table8_is_the_anova_of_eq9_fitted_to_table7(t7):
     assert t8.loc["Total", "sum_of_squares"] == pytest.approx(np.sum((surf.response - surf.response.mean()) ** 2), rel=1e-3)
 
 
-KNOWN_FAILURES = {   # full fidelity (250 beets, 0.45 m, 50 mm/s), measured at the regeneration of 05:30 UTC
-    "table8_model_significant": "full fidelity: p = 0.75 — one pile per design point; the 9 centre "
-                                "replicates spread 28.3-37.9 deg (pure error 42.2 %^2) against effects of "
-                                "1-3 deg over the box: the design needs replicated points",
-    "repose_optimum_reproduces_measured": "full fidelity: 36.87 deg +- 3.75 (17.4 %) at the Eq. 10 optimum "
-                                          "(0.516, 0.716, 0.107), a corner the insignificant model extrapolates to",
-    "repose_iso_recommended_reproduces_measured": "full fidelity: 30.87 deg +- 1.38 (1.73 %) at the "
-                                                  "recommended point (0.596, 0.804, 0.090): within 2 %, not 1 %",
+KNOWN_FAILURES = {   # full fidelity (250 beets, 0.45 m, 50 mm/s), measured at the regeneration of 05:55 UTC
+    "repose_optimum_reproduces_measured": "full fidelity: 30.72 deg +- 4.57 (2.20 %) at the Eq. 10 optimum "
+                                          "(0.366, 0.566, 0.077), a corner of the box; runs 34.99, 25.90, 31.27",
+    "repose_iso_recommended_reproduces_measured": "full fidelity: 29.30 deg +- 2.21 (6.71 %) at the "
+                                                  "recommended point (0.426, 0.614, 0.069)",
     "unloading_validation": "no valid unloading design: the released beets roll off bare steel into a "
-                            "~3-diameter mound and a one-beet apron (13.5 deg, 57.6 %; NOTES.md, "
+                            "~3-diameter mound and a one-beet apron (13.4 deg, 57.8 %; NOTES.md, "
                             "test_unloading_study.py)",
-    "unloading_validation_recommended": "no valid unloading design (11.3 deg, 64.4 %, at the recommended set)",
+    "unloading_validation_recommended": "no valid unloading design (11.9 deg, 62.6 %, at the recommended set)",
 }
 
 
