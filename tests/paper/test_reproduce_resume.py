@@ -13,15 +13,15 @@ from __future__ import annotations
 
 import json
 import os
-import signal
 import sqlite3
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pandas as pd
 import pytest
+
+from tests.physics.sweep_helpers import kill_group_once_stored
 
 pytestmark = pytest.mark.paper
 
@@ -62,16 +62,7 @@ def _tables(out: Path) -> dict:
 def test_killing_reproduce_mid_sweep_and_restarting_gives_the_same_tables_and_recomputes_no_finished_run(tmp_path):
     out, store, log = tmp_path / "out", tmp_path / "store", tmp_path / "calls.log"
     first = _start(out, store, log, "first")
-    deadline = time.monotonic() + 180
-    try:
-        while len(_stored_keys(store)) < 12:
-            assert first.poll() is None, f"reproduce ended before it could be killed: {first.stderr.read()}"
-            assert time.monotonic() < deadline, "no 12 runs stored within 180 s"
-            time.sleep(0.02)
-    finally:
-        os.killpg(first.pid, signal.SIGKILL)
-        first.wait()
-    assert first.returncode == -signal.SIGKILL
+    kill_group_once_stored(first, lambda: len(_stored_keys(store)), 12, 180, "reproduce")
     stored = _stored_keys(store)
     assert not (out / "table7.csv").exists(), "killed too late: the tables were already written"
 

@@ -56,3 +56,20 @@ def main(argv=None) -> int:
 
 if __name__ == "__main__":
     sys.exit(main())
+
+
+def kill_group_once_stored(proc, count_stored, n: int, timeout: float, what: str) -> None:
+    """SIGKILL ``proc``'s process group (parent and workers) as soon as ``count_stored()``
+    reaches ``n``; fail if ``proc`` ends first or ``timeout`` [s] passes."""
+    import signal
+
+    deadline = time.monotonic() + timeout
+    try:
+        while count_stored() < n:
+            assert proc.poll() is None, f"{what} ended before it could be killed: {proc.stderr.read()}"
+            assert time.monotonic() < deadline, f"no {n} results stored within {timeout:g} s"
+            time.sleep(0.02)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert proc.returncode == -signal.SIGKILL

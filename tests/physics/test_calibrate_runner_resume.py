@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 import os
-import signal
 import sqlite3
 import subprocess
 import sys
@@ -18,6 +17,8 @@ import time
 from pathlib import Path
 
 import pytest
+
+from tests.physics.sweep_helpers import kill_group_once_stored
 
 from beetdem.calibrate.runner import STORE_FILE
 
@@ -56,16 +57,7 @@ def _calls(log: Path, tag: str) -> list[int]:
 def test_a_killed_sweep_rerun_computes_only_the_missing_runs_and_equals_an_uninterrupted_one(tmp_path):
     store, log = tmp_path / "store", tmp_path / "calls.log"
     first = _start(store, log, "first")
-    deadline = time.monotonic() + 120
-    try:
-        while len(_stored_indices(store)) < 3:
-            assert first.poll() is None, f"the sweep ended before it could be killed: {first.stderr.read()}"
-            assert time.monotonic() < deadline, "no three results stored within 120 s"
-            time.sleep(0.02)
-    finally:
-        os.killpg(first.pid, signal.SIGKILL)  # the sweep's own process group: parent and workers
-        first.wait()
-    assert first.returncode == -signal.SIGKILL
+    kill_group_once_stored(first, lambda: len(_stored_indices(store)), 3, 120, "the sweep")
     time.sleep(0.5)  # orphaned workers, if any, have nothing to write to: the parent stores
     stored = _stored_indices(store)
     assert 3 <= len(stored) < N, f"kill came too late to test anything: {sorted(stored)} stored"
