@@ -14,7 +14,7 @@ import copy
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 from beetdem.engine import contacts as _c
@@ -68,17 +68,30 @@ def _wall_call(sim, S):
     return S
 
 
-@settings(max_examples=5, deadline=None)
-@given(seed=st.integers(0, 2**31), steps=st.integers(800, 2000))
-def test_wall_candidate_lists_give_the_contacts_of_testing_every_wall(seed, steps):
+def _listed_and_full(seed, steps):
     sim = _scene(seed)
     sim.advance(steps)
     S = sim._tuples()[4]
     listed = _wall_call(sim, copy.deepcopy(S))
     full = list(copy.deepcopy(S))
     full[16][:] = -1                                  # wc_n: test every wall in full
-    full = _wall_call(sim, full)
-    assert np.asarray(listed[0]).sum() > 0           # some wall contacts exist
+    return sim, listed, _wall_call(sim, full)
+
+
+@settings(max_examples=5, deadline=None)
+@example(seed=0, steps=2000)
+@given(seed=st.integers(0, 2**31), steps=st.integers(800, 2000))
+def test_wall_candidate_lists_give_the_contacts_of_testing_every_wall(seed, steps):
+    sim, listed, full = _listed_and_full(seed, steps)
     for a, b in zip(listed[:11], full[:11]):         # slot_n … slot_energy
         np.testing.assert_array_equal(a, b)
     assert (sim._wc_n >= 0).all()                    # no element overflowed its list
+    # a draw caught with every body airborne (seed 0 at step 893: none touches a wall)
+    # compares nothing; hypothesis draws another instead
+    assume(np.asarray(full[0]).sum() > 0)
+
+
+def test_the_wall_candidate_scene_has_wall_contacts_to_compare():
+    """The explicit example above is not vacuous: 6 element–wall contacts at step 2000."""
+    _, listed, full = _listed_and_full(0, 2000)
+    assert np.asarray(full[0]).sum() > 0 and np.asarray(listed[0]).sum() == np.asarray(full[0]).sum()
