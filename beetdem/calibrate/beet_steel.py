@@ -21,7 +21,11 @@
    (7 for Table 4), the window centred on where the means cross the target
    (:func:`fit_window`): one quadratic over the paper's range *plus* six extension
    steps misplaced the target by ~8 % of the rolling distance (NOTES.md), while the
-   paper's own quadratic spans its 7-point design around its target.  Without an
+   paper's own quadratic spans its 7-point design around its target.  An extended
+   sweep goes on by the same step until that window has its full half-width on both
+   sides of the crossing (:func:`window_shortfall`): with the crossing at the end of
+   the table the window was clamped, the target sat at its edge, and the rolling
+   validation came out 8.7 % short (NOTES.md, "Fit window").  Without an
    extension the window is the whole design, as in the paper.
 4. **Validation** at the calibrated value, every other setting as in its
    sweep: drop at H0 = 400, 450, 500 mm, sliding, rolling, each with
@@ -201,6 +205,8 @@ def sweep_and_fit(spec: SweepSpec, target: float, jobs=None, store=None,
         note = (f"target {target:g} {spec.unit} outside the means over the paper's design; "
                 f"extended {'upwards' if side == 'up' else 'downwards'} by {abs(step):g} "
                 f"to x = {', '.join(f'{x:g}' for x in ext)}")
+    if note:
+        rows, note = _centre_window(spec, rows, target, jobs, store, progress, note)
     window = fit_window(rows, target, len(spec.design))
     curve = fit_quadratic([r.x for r in window], [r.mean for r in window])
     calibrated = curve.inverse(target)
@@ -210,11 +216,53 @@ def sweep_and_fit(spec: SweepSpec, target: float, jobs=None, store=None,
     return SweepTable(spec, tuple(rows), curve, target, float(calibrated), note)
 
 
+def _centre_window(spec: SweepSpec, rows, target, jobs, store, progress, note):
+    """Extend a sweep that had to be extended to bracket the target until the fit window
+    (:func:`fit_window`) has its full half-width on the extension side too, so the quadratic
+    is not fitted with the target at its window's edge (NOTES.md, "Fit window")."""
+    added = []
+    for _ in range(MAX_EXTENSION):
+        below, above = window_shortfall(rows, target, len(spec.design))
+        if below == above == 0:
+            break
+        side = "down" if below else "up"
+        step = abs(_extension_step(spec.design, side))
+        edge = min(r.x for r in rows) if side == "down" else max(r.x for r in rows)
+        x_new = round(edge - step if side == "down" else edge + step, 6)
+        if x_new <= 0 or (spec.parameter == "restitution" and x_new > 1.0):
+            break
+        rows = sorted(rows + run_sweep(spec, [x_new], jobs, store, progress), key=lambda r: r.x)
+        added.append(x_new)
+    if added:
+        note += (f"; then by {len(added)} more step(s) to x = {', '.join(f'{x:g}' for x in added)} "
+                 f"so that the fit window is centred on the target")
+    return rows, note
+
+
+def _crossing_index(rows, target: float) -> int:
+    """Index of the lower-x row of the first adjacent pair whose means bracket ``target``
+    (rows sorted by x); else the row nearest to it."""
+    means = np.array([r.mean for r in rows])
+    return next((i for i in range(len(rows) - 1)
+                 if min(means[i], means[i + 1]) <= target <= max(means[i], means[i + 1])),
+                int(np.argmin(np.abs(means - target))))
+
+
+def window_shortfall(rows, target: float, size: int) -> tuple[int, int]:
+    """(rows missing below, rows missing above) of a ``size``-row window centred on the
+    target crossing, which runs from ``(size − 1) // 2`` rows below the crossing's lower
+    row to ``size // 2`` rows above it (rows sorted by x)."""
+    rows = sorted(rows, key=lambda r: r.x)
+    k = _crossing_index(rows, target)
+    start = k - (size - 1) // 2
+    return max(0, -start), max(0, start + size - 1 - (len(rows) - 1))
+
+
 def fit_window(rows, target: float, size: int) -> list:
     """``size`` consecutive rows (sorted by x) centred on where the means cross ``target``.
 
     The crossing is the first adjacent pair of rows whose means bracket the target
-    (else the row nearest to it); the window starts ``size // 2`` rows below the
+    (else the row nearest to it); the window starts ``(size − 1) // 2`` rows below the
     crossing's lower row, clamped to the table.  All rows when there are no more
     than ``size``."""
     rows = sorted(rows, key=lambda r: r.x)
@@ -222,10 +270,7 @@ def fit_window(rows, target: float, size: int) -> list:
         raise ValueError(f"a quadratic needs a window of at least 3 rows, got {size}")
     if len(rows) <= size:
         return rows
-    means = np.array([r.mean for r in rows])
-    k = next((i for i in range(len(rows) - 1)
-              if min(means[i], means[i + 1]) <= target <= max(means[i], means[i + 1])),
-             int(np.argmin(np.abs(means - target))))
+    k = _crossing_index(rows, target)
     start = min(max(k - (size - 1) // 2, 0), len(rows) - size)
     return rows[start:start + size]
 

@@ -40,3 +40,34 @@ def test_a_window_below_three_rows_is_refused():
 
 def test_the_shape_dependent_sweeps_run_twenty_seeds_and_sliding_five():
     assert (SWEEPS["table2"].replicates, SWEEPS["table3"].replicates, SWEEPS["table4"].replicates) == (20, 5, 20)
+
+
+def test_a_crossing_at_the_end_of_the_table_leaves_the_window_short_on_that_side():
+    from beetdem.calibrate.beet_steel import window_shortfall
+    rows = _rows([760, 650, 600, 560, 520, 480, 440, 400])     # 700 crossed between rows 0 and 1
+    assert window_shortfall(rows, 700.0, 7) == (3, 0)
+    assert window_shortfall(rows, 450.0, 7) == (0, 1)          # crossing rows 5-6: window 2..8
+    assert window_shortfall(rows, 540.0, 7) == (0, 0)          # crossing rows 3-4: window 0..6
+    assert window_shortfall(rows, 700.0, 5) == (2, 0)
+
+
+def test_extension_continues_until_the_window_is_centred(monkeypatch):
+    """A falling response whose target lies above the paper's design: the sweep is extended
+    downwards until the target is bracketed and then by (7 − 1) // 2 more rows below the
+    crossing, and the 7-row window has the target between its middle rows."""
+    import beetdem.calibrate.beet_steel as bs
+
+    def fake_sweep(spec, xs, jobs=None, store=None, progress=True):
+        return [SweepRow(x, 1000.0 - 5000.0 * x, 0.0, (1000.0 - 5000.0 * x,),
+                         "paper design" if x in spec.design else "extension") for x in xs]
+
+    monkeypatch.setattr(bs, "run_sweep", fake_sweep)
+    spec = SWEEPS["table4"]                    # design 0.09 … 0.13, step ≈ 0.007
+    table = bs.sweep_and_fit(spec, 700.0, progress=False)   # 700 at x = 0.06
+    xs = sorted(r.x for r in table.rows)
+    window = bs.fit_window(list(table.rows), 700.0, len(spec.design))
+    means = sorted(r.mean for r in window)
+    assert means[2] <= 700.0 <= means[4]
+    assert len([x for x in xs if x < 0.06]) >= 3
+    assert "centred on the target" in table.extended
+    assert table.calibrated == pytest.approx(0.06, abs=1e-9)
