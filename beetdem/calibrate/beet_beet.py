@@ -10,16 +10,20 @@
    (:func:`beetdem.stats.levels_from_path`); axial points at ±1.682.
 3. Rotatable CCD (Table 7): 23 runs, 9 centre points; every run has its own
    packing seed, so the centre replicates differ by packing only.
+   Replication: every run of Tables 5 and 7 is the mean angle of
+   :data:`PILES_PER_POINT` piles (full fidelity 3, quick 1), pile j seeded
+   seed + j·:data:`SEED_STRIDE`; the model is fitted to the run means, and
+   the pure error is the spread of the nine centre means.
 4. Eq. 9 and Table 8: full quadratic model of the relative error Y on the coded
    factors, Design-Expert ANOVA (type III) with lack of fit against pure error.
-5. Eq. 10: the constrained minimum of Y inside the ±1.682 box, and three
-   verification runs there (new seeds).
+5. Eq. 10: the constrained minimum of Y inside the ±1.682 box, and
+   :data:`VERIFY_RUNS` verification runs there (new seeds; the paper ran three).
 6. The angle surface: the same quadratic fitted to the simulated angle θ
    (smooth where |θ − 31.41| has a V), the set of coded points where it
    predicts 31.41° (the paper's "multiple feasible parameter combinations"), and
    the point of that set nearest the design centre — the one beetdem
    recommends (lowest prediction variance of a rotatable design, least
-   extrapolation) — with three verification runs.
+   extrapolation) — with the same verification runs.
 7. Unloading validation (section 3.4.6): three unloading runs with the Eq. 10
    parameters, and three with the recommended set, against 31.76°; nothing is
    tuned to it.
@@ -57,6 +61,17 @@ EXTEND_BATCH = 2
 """Groups added per round (the best group at an end means at least one more is needed)."""
 SEEDS = dict(path=100, ccd=1000, optimum=2000, recommended=2500, unloading=3000)
 """First packing seed of each family of runs (run k uses first + k)."""
+PILES_PER_POINT = dict(quick=1, full=3)
+"""Piles averaged into one run of Tables 5 and 7, by fidelity.  One pile per design point
+made the full-fidelity tables a draw of the packing noise (the same pipeline, run twice
+with marginally different beet–steel input, chose different best groups, and its CCD
+model went from p = 0.008 to p = 0.75; NOTES.md, "Beet–beet experiments")."""
+VERIFY_RUNS = dict(quick=3, full=6)
+"""Verification runs (one pile each) at the Eq. 10 optimum and at the recommended point:
+the paper's three, and at full fidelity three more to halve the standard error's
+variance; the validation table reports the mean of all and of the first three."""
+SEED_STRIDE = 10_000
+"""Pile j of a run uses the run's seed + j·SEED_STRIDE (pile 0 keeps the run's seed)."""
 
 
 def measured_angles() -> tuple[float, float]:
@@ -95,6 +110,48 @@ class AngleRun:
     wall_seconds: float
     phases: tuple
     retained_beets: int = 0
+
+
+@dataclass(frozen=True)
+class PointResult:
+    """The piles of one run of Table 5 or 7: mean angle over the piles [deg], the mean of
+    the piles' flank spreads [deg], the spread between piles [deg] (NaN for one pile) and
+    the piles themselves."""
+
+    angle_deg: float
+    std_deg: float
+    pile_sd_deg: float
+    retained_beets: float
+    piles: tuple
+
+    @classmethod
+    def of(cls, piles) -> "PointResult":
+        a = np.array([p.angle_deg for p in piles])
+        return cls(float(a.mean()), float(np.mean([p.std_deg for p in piles])),
+                   float(a.std(ddof=1)) if a.size > 1 else float("nan"),
+                   float(np.mean([p.retained_beets for p in piles])), tuple(piles))
+
+
+def pile_seeds(seed: int, piles: int) -> list[int]:
+    """Packing seeds of the ``piles`` piles of a run whose seed is ``seed``."""
+    if piles < 1:
+        raise ValueError(f"a run needs at least one pile, got {piles}")
+    return [int(seed) + j * SEED_STRIDE for j in range(piles)]
+
+
+def run_points(base, xs, seeds, piles: int, run, label) -> list[PointResult]:
+    """One :class:`PointResult` per natural point ``xs[k]`` (e, μs, μr), from ``piles``
+    piles seeded :func:`pile_seeds` (``seeds[k]``); all piles go to ``run`` at once."""
+    plist = [_param(base, x, sd) for x, s0 in zip(xs, seeds) for sd in pile_seeds(s0, piles)]
+    res = run(plist, label)
+    return [PointResult.of(res[k * piles:(k + 1) * piles]) for k in range(len(xs))]
+
+
+def _pile_columns(table, points, seeds, piles):
+    table["piles"] = piles
+    table["seeds"] = [";".join(str(sd) for sd in pile_seeds(s0, piles)) for s0 in seeds]
+    table["pile_angles_deg"] = [";".join(f"{p.angle_deg:.4f}" for p in pt.piles) for pt in points]
+    table["pile_sd_deg"] = [pt.pile_sd_deg for pt in points]
 
 
 def _angle_run(result) -> AngleRun:
@@ -145,18 +202,19 @@ def _param(base, values, seed):
     return with_beet_beet(base, *values, seed=seed)
 
 
-def steepest_ascent(base: ReposeParams, run, measured: float):
+def steepest_ascent(base: ReposeParams, run, measured: float, piles: int = 1):
     """Simulate the path (extending it if needed); returns (table5 frame, FactorLevels).
 
-    ``run(list_of_params, label) -> list[AngleRun]``."""
+    ``run(list_of_params, label) -> list[AngleRun]``; each group's angle is the mean of
+    ``piles`` piles (:func:`run_points`)."""
     path = paper_path()
-    results: dict[str, AngleRun] = {}
+    results: dict[str, PointResult] = {}
     stopped = ""
     for _ in range(MAX_EXTENSIONS + 1):
         todo = [g for g in path.group if g not in results]
-        plist = [_param(base, path.loc[path.group == g, list(FACTORS)].to_numpy(float)[0],
-                        SEEDS["path"] + _group_index(g)) for g in todo]
-        for g, r in zip(todo, run(plist, "table 5 (steepest ascent)")):
+        xs = [path.loc[path.group == g, list(FACTORS)].to_numpy(float)[0] for g in todo]
+        seeds = [SEEDS["path"] + _group_index(g) for g in todo]
+        for g, r in zip(todo, run_points(base, xs, seeds, piles, run, "table 5 (steepest ascent)")):
             results[g] = r
         angles = np.array([results[g].angle_deg for g in path.group])
         err = relative_error_pct(angles, measured)
@@ -182,6 +240,7 @@ def steepest_ascent(base: ReposeParams, run, measured: float):
     table["measured_angle_deg"] = measured
     table["relative_error_pct"] = err
     table["seed"] = [SEEDS["path"] + _group_index(g) for g in path.group]
+    _pile_columns(table, [results[g] for g in path.group], table["seed"], piles)
     table["extension"] = [g not in "abcdefg" for g in path.group]
     table["bracketed"] = bool(angles.min() < measured < angles.max())
     table["stop_reason"] = stopped
@@ -234,17 +293,19 @@ def coding_table(levels) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=["coded_level", *FACTORS])
 
 
-def ccd_table(base, levels, run, measured: float) -> pd.DataFrame:
-    """Table 7: the 23 coded runs, their natural values, seeds, angles and Y."""
+def ccd_table(base, levels, run, measured: float, piles: int = 1) -> pd.DataFrame:
+    """Table 7: the 23 coded runs, their natural values, seeds, angles (each the mean of
+    ``piles`` piles) and Y."""
     coded = central_composite(3, N_CENTRE)
     natural = levels.natural(coded)
-    plist = [_param(base, x, SEEDS["ccd"] + k + 1) for k, x in enumerate(natural)]
-    res = run(plist, "table 7 (CCD)")
+    seeds = [SEEDS["ccd"] + k + 1 for k in range(len(natural))]
+    res = run_points(base, natural, seeds, piles, run, "table 7 (CCD)")
     t = pd.DataFrame(coded, columns=[f"{c}_coded" for c in CODED])
     t.insert(0, "no", np.arange(1, len(coded) + 1))
     for j, f in enumerate(FACTORS):
         t[f] = natural[:, j]
-    t["seed"] = [p.seed for p in plist]
+    t["seed"] = seeds
+    _pile_columns(t, res, seeds, piles)
     t["simulated_angle_deg"] = [r.angle_deg for r in res]
     t["simulated_std_deg"] = [r.std_deg for r in res]
     t["retained_beets"] = [r.retained_beets for r in res]
@@ -296,8 +357,8 @@ class BeetBeetResult:
     beet_steel: Interaction
 
 
-def _verify(base, x, seed0, run, label):
-    plist = [_param(base, x, seed0 + k + 1) for k in range(3)]
+def _verify(base, x, seed0, run, label, n_runs=3):
+    plist = [_param(base, x, seed0 + k + 1) for k in range(n_runs)]
     return plist, run(plist, label)
 
 
@@ -313,9 +374,10 @@ def calibrate_beet_beet(fidelity: str = "quick", jobs: int | None = None, store=
     def run(plist, label, fn=repose_run):
         return run_many(fn, plist, jobs=jobs, store=store, progress=progress, label=label)
 
-    table5, levels = steepest_ascent(base, run, measured)
+    piles, n_verify = PILES_PER_POINT[fidelity], VERIFY_RUNS[fidelity]
+    table5, levels = steepest_ascent(base, run, measured, piles)
     table6 = coding_table(levels)
-    table7 = ccd_table(base, levels, run, measured)
+    table7 = ccd_table(base, levels, run, measured, piles)
     coded = table7[[f"{c}_coded" for c in CODED]].to_numpy()
     surf_y = fit_quadratic_surface(coded, table7.relative_error_Y_pct.to_numpy(), CODED)
     surf_t = fit_quadratic_surface(coded, table7.simulated_angle_deg.to_numpy(), CODED)
@@ -328,14 +390,15 @@ def calibrate_beet_beet(fidelity: str = "quick", jobs: int | None = None, store=
     bounds = np.column_stack([levels.natural(np.full(3, -a)), levels.natural(np.full(3, a))])
     best = constrained_minima(surf_y, levels, bounds)[0]
     x_opt = np.round(best.natural, 3)
-    p_opt, r_opt = _verify(base, x_opt, SEEDS["optimum"], run, "Eq. 10 verification")
+    p_opt, r_opt = _verify(base, x_opt, SEEDS["optimum"], run, "Eq. 10 verification", n_verify)
     iso_pts, z_rec = iso_response(surf_t, measured)
     iso_set = pd.DataFrame(levels.natural(iso_pts) if len(iso_pts) else np.zeros((0, 3)), columns=list(FACTORS))
     rows = [_opt_rows("eq10_optimum", x_opt, levels.coded(x_opt), surf_y, surf_t, p_opt, r_opt)]
     summaries = [_summary("repose_optimum_cylinder_lift", x_opt, r_opt, measured)]
     if z_rec is not None:
         x_rec = np.round(levels.natural(z_rec), 3)
-        p_rec, r_rec = _verify(base, x_rec, SEEDS["recommended"], run, "iso-response verification")
+        p_rec, r_rec = _verify(base, x_rec, SEEDS["recommended"], run, "iso-response verification",
+                               n_verify)
         rows.append(_opt_rows("iso_recommended", x_rec, levels.coded(x_rec), surf_y, surf_t, p_rec, r_rec))
         summaries.append(_summary("repose_iso_recommended_cylinder_lift", x_rec, r_rec, measured))
     ubase = unloading_params(fidelity, beet_steel=beet_steel)
@@ -374,8 +437,11 @@ def _summary(name, x, res, measured) -> dict:
     ang = np.array([r.angle_deg for r in res])
     return dict(experiment=name, n_runs=len(ang), restitution=x[0], static_friction=x[1],
                 rolling_friction=x[2], measured_deg=measured, mean_deg=float(ang.mean()),
-                std_deg=float(ang.std(ddof=1)), runs_deg=";".join(f"{a:.2f}" for a in ang),
-                relative_error_pct=float(relative_error_pct(ang.mean(), measured)))
+                std_deg=float(ang.std(ddof=1)), standard_error_deg=float(ang.std(ddof=1) / np.sqrt(ang.size)),
+                runs_deg=";".join(f"{a:.2f}" for a in ang),
+                relative_error_pct=float(relative_error_pct(ang.mean(), measured)),
+                mean_first3_deg=float(ang[:3].mean()),
+                relative_error_first3_pct=float(relative_error_pct(ang[:3].mean(), measured)))
 
 
 def insensitivity_study(jobs: int | None = None, store=None, progress: bool = True,
