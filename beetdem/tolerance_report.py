@@ -119,7 +119,7 @@ def evaluate_check(check: dict, regenerated=None) -> list[CheckRow]:
         sel = _filter(regen, check.get("where"))
         col = check["column"]
         label_col = "experiment" if "experiment" in sel.columns else None
-        if sel.empty:
+        if sel.empty or col not in sel.columns:   # a table written before the check existed
             return [CheckRow(name, col, math.nan, "", "", "missing", reason)]
         for _, r in sel.iterrows():
             got = float(r[col])

@@ -26,7 +26,11 @@
    sides of the crossing (:func:`window_shortfall`): with the crossing at the end of
    the table the window was clamped, the target sat at its edge, and the rolling
    validation came out 8.7 % short (NOTES.md, "Fit window").  Without an
-   extension the window is the whole design, as in the paper.
+   extension the window is the whole design, as in the paper.  Where the quadratic
+   misses a row that brackets the target by more than :data:`LACK_OF_FIT_SE`
+   standard errors, it does not describe the response there and the target is
+   inverted by linear interpolation between the bracketing rows instead
+   (:func:`lack_of_fit_at_bracket`; Table 4's rows are S-shaped).
 4. **Validation** at the calibrated value, every other setting as in its
    sweep: drop at H0 = 400, 450, 500 mm, sliding, rolling, each with
    :class:`ValidationRuns` independent replicates (seeds 1000, 1001, …; default
@@ -155,6 +159,7 @@ class SweepTable:
     target: float
     calibrated: float
     extended: str  # "" or a sentence saying how the design was extended
+    inverse: str = "quadratic"  # "quadratic" | "linear between bracketing rows" (lack_of_fit_at_bracket)
 
 
 def _params_for(spec: SweepSpec, x: float, seeds) -> list:
@@ -209,11 +214,47 @@ def sweep_and_fit(spec: SweepSpec, target: float, jobs=None, store=None,
         rows, note = _centre_window(spec, rows, target, jobs, store, progress, note)
     window = fit_window(rows, target, len(spec.design))
     curve = fit_quadratic([r.x for r in window], [r.mean for r in window])
-    calibrated = curve.inverse(target)
+    calibrated, inverse = curve.inverse(target), "quadratic"
     if len(window) < len(rows):
         note += (f"; quadratic fitted to the {len(window)} rows x = {window[0].x:g} … "
                  f"{window[-1].x:g} around the target")
-    return SweepTable(spec, tuple(rows), curve, target, float(calibrated), note)
+    miss = lack_of_fit_at_bracket(rows, curve, target)
+    if miss is not None:
+        (lo, hi), z = miss
+        calibrated, inverse = _interpolate(lo, hi, target), "linear between bracketing rows"
+        note += (f"; the quadratic misses the bracketing rows by {z:.1f} standard errors "
+                 f"(> {LACK_OF_FIT_SE:g}), so the target is inverted by linear interpolation "
+                 f"between x = {lo.x:g} and {hi.x:g}")
+    return SweepTable(spec, tuple(rows), curve, target, float(calibrated), note.removeprefix("; "), inverse)
+
+
+LACK_OF_FIT_SE = 3.0
+"""A calibration curve that misses the mean of a row bracketing the target by more than this
+many standard errors of that mean does not describe the response there (NOTES.md, "Fit
+window", rule iv)."""
+
+
+def bracketing_rows(rows, target: float):
+    """The first adjacent pair of rows (sorted by x) whose means bracket ``target``, or None."""
+    rows = sorted(rows, key=lambda r: r.x)
+    return next(((a, b) for a, b in zip(rows, rows[1:])
+                 if min(a.mean, b.mean) <= target <= max(a.mean, b.mean)), None)
+
+
+def lack_of_fit_at_bracket(rows, curve, target: float):
+    """((lower row, upper row), largest |curve − mean| / SE of the two) when that exceeds
+    :data:`LACK_OF_FIT_SE`, else None (also None when nothing brackets the target or a row
+    has a single value)."""
+    pair = bracketing_rows(rows, target)
+    if pair is None or any(len(r.values) < 2 for r in pair):
+        return None
+    z = max(abs(float(curve(r.x)) - r.mean) / (r.std / math.sqrt(len(r.values))) if r.std > 0
+            else (math.inf if abs(float(curve(r.x)) - r.mean) > 0 else 0.0) for r in pair)
+    return (pair, z) if z > LACK_OF_FIT_SE else None
+
+
+def _interpolate(lo: SweepRow, hi: SweepRow, target: float) -> float:
+    return lo.x + (target - lo.mean) / (hi.mean - lo.mean) * (hi.x - lo.x)
 
 
 def _centre_window(spec: SweepSpec, rows, target, jobs, store, progress, note):
@@ -385,7 +426,7 @@ def fits_frame(cal: BeetSteelCalibration):
                           "a_x2": t.curve.a, "b_x": t.curve.b, "c": t.curve.c,
                           "r_squared": t.curve.r_squared, "x_min": t.curve.x_min,
                           "x_max": t.curve.x_max, "target_y": t.target, "unit": t.spec.unit,
-                          "solved_x": t.calibrated, "extension": t.extended}
+                          "solved_x": t.calibrated, "inverse": t.inverse, "extension": t.extended}
                          for k, t in cal.tables.items()])
 
 

@@ -63,7 +63,7 @@ def beet_steel(args) -> int:
         print(f"  {spec.equation}: y = {c.a:.5g} x² {c.b:+.5g} x {c.c:+.5g}  (R² = {c.r_squared:.4f}); "
               f"paper: y = {pe['a_x2']} x² {float(pe['b_x']):+g} x {float(pe['c']):+g} (R² = {pe['r_squared']})")
         print(f"  at the measured {table.target:g} {spec.unit}: {spec.parameter} = {table.calibrated:.4f} "
-              f"(paper {pe['solved_x']})")
+              f"(paper {pe['solved_x']}; inverted by {table.inverse})")
         if table.extended:
             print(f"  extension: {table.extended}")
     print(f"\ncalibrated beet–steel: e = {cal.restitution:.4f}, μs = {cal.static_friction:.4f}, "

@@ -57,7 +57,9 @@ def calibration_from_tables(folder) -> bs.BeetSteelCalibration:
         curve = QuadraticCurve(float(f.a_x2), float(f.b_x), float(f.c), float(f.r_squared),
                                float(f.x_min), float(f.x_max))
         extended = "" if pd.isna(f.extension) else str(f.extension)
-        tables[key] = bs.SweepTable(spec, rows, curve, float(f.target_y), float(f.solved_x), extended)
+        inverse = str(f.get("inverse", "quadratic")) if not pd.isna(f.get("inverse", "quadratic")) else "quadratic"
+        tables[key] = bs.SweepTable(spec, rows, curve, float(f.target_y), float(f.solved_x), extended,
+                                    inverse)
     return bs.BeetSteelCalibration(tables, tables["table2"].calibrated, tables["table3"].calibrated,
                                    tables["table4"].calibrated)
 

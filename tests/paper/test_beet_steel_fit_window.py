@@ -71,3 +71,39 @@ def test_extension_continues_until_the_window_is_centred(monkeypatch):
     assert len([x for x in xs if x < 0.06]) >= 3
     assert "centred on the target" in table.extended
     assert table.calibrated == pytest.approx(0.06, abs=1e-9)
+
+
+def _spread_rows(xs, means, std=10.0, n=20):
+    return [SweepRow(x, m, std, tuple([m] * n), "x") for x, m in zip(xs, means)]
+
+
+def test_a_quadratic_that_misses_a_bracketing_row_by_more_than_3_se_is_not_inverted():
+    """An S-shaped response (plateau, step, plateau): the quadratic through it misses the rows
+    on either side of the step by many standard errors, and the target is inverted by linear
+    interpolation between them; a response the quadratic describes keeps the quadratic."""
+    from beetdem.calibrate.beet_steel import LACK_OF_FIT_SE, lack_of_fit_at_bracket
+    from beetdem.stats import fit_quadratic
+
+    xs = [0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08]
+    step = [900, 890, 880, 700, 600, 590, 580]
+    rows = _spread_rows(xs, step)
+    curve = fit_quadratic(xs, step)
+    (lo, hi), z = lack_of_fit_at_bracket(rows, curve, 650.0)
+    assert (lo.x, hi.x) == (0.05, 0.06) and z > LACK_OF_FIT_SE
+    smooth = [1000 - 4000 * x + 10000 * x * x for x in xs]
+    assert lack_of_fit_at_bracket(_spread_rows(xs, smooth), fit_quadratic(xs, smooth), 900.0) is None
+
+
+def test_the_lack_of_fit_fallback_interpolates_between_the_bracketing_rows(monkeypatch):
+    import beetdem.calibrate.beet_steel as bs
+
+    means = {0.09: 560.0, 0.097: 555.0, 0.103: 550.0, 0.11: 380.0, 0.117: 300.0, 0.123: 295.0, 0.13: 290.0}
+
+    def fake_sweep(spec, xs, jobs=None, store=None, progress=True):
+        return [SweepRow(x, means[round(x, 3)], 10.0, (means[round(x, 3)],) * 20, "paper design") for x in xs]
+
+    monkeypatch.setattr(bs, "run_sweep", fake_sweep)
+    table = bs.sweep_and_fit(SWEEPS["table4"], 450.0, progress=False)
+    assert table.inverse == "linear between bracketing rows"
+    assert table.calibrated == pytest.approx(0.103 + (450.0 - 550.0) / (380.0 - 550.0) * 0.007)
+    assert "linear interpolation" in table.extended

@@ -48,10 +48,23 @@ def test_first_rolling_validation_run_is_reproduced():
 
 
 def test_calibrated_values_are_the_inverses_of_the_committed_fits():
-    fits = load_table("regenerated", "beet_steel_fits", ("table", "a_x2", "b_x", "c", "target_y", "solved_x"))
+    """Each solved x is the quadratic's inverse at the target, or — where the fits table says
+    the quadratic missed a bracketing row (rule iv) — the linear interpolation between the
+    two committed rows that bracket the target."""
+    fits = load_table("regenerated", "beet_steel_fits",
+                      ("table", "a_x2", "b_x", "c", "target_y", "solved_x", "inverse"))
     for _, f in fits.iterrows():
-        y = f.a_x2 * f.solved_x ** 2 + f.b_x * f.solved_x + f.c
-        assert y == pytest.approx(f.target_y, rel=1e-9), f.table
+        if f.inverse == "quadratic":
+            y = f.a_x2 * f.solved_x ** 2 + f.b_x * f.solved_x + f.c
+            assert y == pytest.approx(f.target_y, rel=1e-9), f.table
+            continue
+        assert f.inverse == "linear between bracketing rows", f.inverse
+        spec = bs.SWEEPS[f.table]
+        t = load_table("regenerated", f.table).sort_values(spec.x_column)
+        x, y = t[spec.x_column].to_numpy(), t[spec.y_column].to_numpy()
+        k = next(i for i in range(len(x) - 1) if min(y[i], y[i + 1]) <= f.target_y <= max(y[i], y[i + 1]))
+        expected = x[k] + (f.target_y - y[k]) / (y[k + 1] - y[k]) * (x[k + 1] - x[k])
+        assert f.solved_x == pytest.approx(expected, abs=1e-5), f.table   # rows printed to 4-6 digits
     cal = load_table("regenerated", "calibrated_beet_steel").iloc[0]
     solved = dict(zip(fits.parameter, fits.solved_x))
     for name in ("restitution", "static_friction", "rolling_friction"):

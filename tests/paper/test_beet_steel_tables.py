@@ -53,18 +53,18 @@ def test_calibrated_static_friction_lies_in_the_measured_range():
     assert_check("calibrated_static_friction_in_measured_range")
 
 
-@pytest.mark.xfail(strict=True, reason="known deviation: mu_r = 0.0567 (sweep extended to 0.027); " + CLUMP)
+@pytest.mark.xfail(strict=True, reason="known deviation: mu_r = 0.0524 (sweep extended to 0.027); " + CLUMP)
 def test_calibrated_rolling_friction_lies_in_0_08_to_0_14():
     assert_check("calibrated_rolling_friction_in_range")
 
 
 SWEEP_FIT = ("Table 4's 20-seed rows are S-shaped, not quadratic: 975, 902, 870 mm at mu_r = 0.027-0.041, "
              "a step to 734 and 610 mm at 0.048 and 0.055, then a plateau (622, 587 mm at 0.062, 0.069); "
-             "the quadratic over the 7 rows centred on the target (R2 = 0.948) puts 656.3 mm at "
-             "mu_r = 0.0567, on the plateau; NOTES.md, 'Fit window'")
+             "the quadratic misses the bracketing row 0.055 by 6.7 SE, so 656.3 mm is inverted linearly "
+             "between 0.048 and 0.055 (mu_r = 0.0524), but the step lies below 0.0524; NOTES.md, 'Fit window'")
 
 
-@pytest.mark.xfail(strict=True, reason="known deviation: rolling 601.7 +- 4.3 mm over 150 rolls (8.3 % low; "
+@pytest.mark.xfail(strict=True, reason="known deviation: rolling 614.7 +- 6.7 mm over 150 rolls (6.3 % low; "
                    "the 450 mm rebound passes: 107.35 +- 1.96 mm over 40 drops, 1.37 %); " + SWEEP_FIT)
 def test_calibration_reproduces_108_84_mm_37_14_deg_and_656_3_mm_within_2_percent():
     assert_check("calibration_reproduces_the_measured_targets")
