@@ -18,7 +18,9 @@ beet–beet pipelines).  It is small on purpose and stable:
     The first exception raised by a call is re-raised (the pool is then
     discarded); calls already finished are kept in the store.  The worker pool
     is kept between calls with the same ``jobs`` (``shutdown_pools()``, or the
-    end of the interpreter, closes it).
+    end of the interpreter, closes it).  On Linux a worker is sent SIGTERM by the
+    kernel when the process that started it dies (``prctl(PR_SET_PDEATHSIG)``), so
+    killing only the parent leaves no orphan computing on.
 
 ``ResultStore(directory, code_version="")``
     One SQLite file, ``directory/runs.sqlite`` (stdlib :mod:`sqlite3`, WAL
@@ -50,6 +52,7 @@ Nothing here knows about DEM: any picklable ``fn`` of a dataclass works.
 from __future__ import annotations
 
 import atexit
+import ctypes
 import concurrent.futures as _cf
 import dataclasses
 import hashlib
@@ -57,6 +60,7 @@ import importlib
 import json
 import multiprocessing
 import os
+import signal
 import sqlite3
 import sys
 import time
@@ -317,11 +321,30 @@ def _run(fn, params_list, jobs, store, progress, label) -> list:
 _POOLS: dict = {}
 
 
+PR_SET_PDEATHSIG = 1   # <linux/prctl.h>
+
+
+def _die_with_parent() -> None:
+    """Worker initializer: on Linux, ask the kernel to send this worker SIGTERM when the
+    process that started it dies, so a sweep whose parent is killed (``kill PID``, not
+    only the whole process group) leaves no orphaned worker computing piles nobody will
+    read.  Elsewhere a no-op."""
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    except (OSError, AttributeError):   # no prctl: behave as before
+        pass
+    if os.getppid() == 1:               # the parent died before the call took effect
+        os._exit(1)
+
+
 def _pool(jobs: int) -> _cf.ProcessPoolExecutor:
     """A ``jobs``-worker spawn pool, kept for the next call (workers pay Numba's start-up once)."""
     if jobs not in _POOLS:
         _POOLS[jobs] = _cf.ProcessPoolExecutor(max_workers=jobs,
-                                               mp_context=multiprocessing.get_context("spawn"))
+                                               mp_context=multiprocessing.get_context("spawn"),
+                                               initializer=_die_with_parent)
     return _POOLS[jobs]
 
 

@@ -75,3 +75,49 @@ def test_a_killed_sweep_rerun_computes_only_the_missing_runs_and_equals_an_unint
     assert clean.returncode == 0, err
     assert json.loads(out) == json.loads(ref)
     assert sorted(_calls(tmp_path / "clean.log", "clean")) == list(range(N))
+
+
+def _children(pid: int) -> list[int]:
+    """Live processes whose parent is ``pid`` (from /proc)."""
+    kids = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                stat = (entry / "stat").read_text()
+            except OSError:
+                continue
+            fields = stat[stat.rindex(")") + 2:].split()
+            if fields[0] != "Z" and int(fields[1]) == pid:
+                kids.append(int(entry.name))
+    return kids
+
+
+def _alive(pid: int) -> bool:
+    try:
+        stat = (Path("/proc") / str(pid) / "stat").read_text()
+    except OSError:
+        return False
+    return stat[stat.rindex(")") + 2:].split()[0] != "Z"
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="parent-death signal is Linux-only")
+def test_killing_only_the_parent_of_a_sweep_leaves_no_worker_running(tmp_path):
+    """``kill -9 PID`` of the sweep's parent (not its process group): the workers get
+    SIGTERM from the kernel and stop, instead of computing on as orphans."""
+    import signal
+
+    store, log = tmp_path / "store", tmp_path / "calls.log"
+    proc = _start(store, log, "orphan")
+    deadline = time.monotonic() + 120
+    while len(_stored_indices(store)) < 1:         # workers exist and have run a call
+        assert proc.poll() is None, proc.stderr.read()
+        assert time.monotonic() < deadline, "no result stored within 120 s"
+        time.sleep(0.02)
+    workers = _children(proc.pid)   # the two workers (and the spawn context's resource tracker)
+    assert len(workers) >= 2, workers
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    deadline = time.monotonic() + 10
+    while any(_alive(w) for w in workers) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not [w for w in workers if _alive(w)], "orphaned workers still running"
