@@ -53,6 +53,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from beetdem.calibrate.runner import run_many
+from beetdem.calibrate.sweep_fit import (LACK_OF_FIT_SE, SweepRow, bracketing_rows, fit_window,  # noqa: F401
+                                        interpolate_between, lack_of_fit_at_bracket, window_shortfall)
 from beetdem.experiments import drop, roll, slide
 from beetdem.reference import load_paper_table, quantities
 from beetdem.stats import QuadraticCurve, fit_quadratic, relative_error_pct
@@ -143,15 +145,6 @@ def measured_targets() -> dict[str, float]:
 
 
 @dataclass(frozen=True)
-class SweepRow:
-    x: float
-    mean: float
-    std: float
-    values: tuple
-    source: str  # "paper design" | "extension"
-
-
-@dataclass(frozen=True)
 class SweepTable:
     spec: SweepSpec
     rows: tuple
@@ -221,40 +214,11 @@ def sweep_and_fit(spec: SweepSpec, target: float, jobs=None, store=None,
     miss = lack_of_fit_at_bracket(rows, curve, target)
     if miss is not None:
         (lo, hi), z = miss
-        calibrated, inverse = _interpolate(lo, hi, target), "linear between bracketing rows"
+        calibrated, inverse = interpolate_between(lo, hi, target), "linear between bracketing rows"
         note += (f"; the quadratic misses the bracketing rows by {z:.1f} standard errors "
                  f"(> {LACK_OF_FIT_SE:g}), so the target is inverted by linear interpolation "
                  f"between x = {lo.x:g} and {hi.x:g}")
     return SweepTable(spec, tuple(rows), curve, target, float(calibrated), note.removeprefix("; "), inverse)
-
-
-LACK_OF_FIT_SE = 3.0
-"""A calibration curve that misses the mean of a row bracketing the target by more than this
-many standard errors of that mean does not describe the response there (NOTES.md, "Fit
-window", rule iv)."""
-
-
-def bracketing_rows(rows, target: float):
-    """The first adjacent pair of rows (sorted by x) whose means bracket ``target``, or None."""
-    rows = sorted(rows, key=lambda r: r.x)
-    return next(((a, b) for a, b in zip(rows, rows[1:])
-                 if min(a.mean, b.mean) <= target <= max(a.mean, b.mean)), None)
-
-
-def lack_of_fit_at_bracket(rows, curve, target: float):
-    """((lower row, upper row), largest |curve − mean| / SE of the two) when that exceeds
-    :data:`LACK_OF_FIT_SE`, else None (also None when nothing brackets the target or a row
-    has a single value)."""
-    pair = bracketing_rows(rows, target)
-    if pair is None or any(len(r.values) < 2 for r in pair):
-        return None
-    z = max(abs(float(curve(r.x)) - r.mean) / (r.std / math.sqrt(len(r.values))) if r.std > 0
-            else (math.inf if abs(float(curve(r.x)) - r.mean) > 0 else 0.0) for r in pair)
-    return (pair, z) if z > LACK_OF_FIT_SE else None
-
-
-def _interpolate(lo: SweepRow, hi: SweepRow, target: float) -> float:
-    return lo.x + (target - lo.mean) / (hi.mean - lo.mean) * (hi.x - lo.x)
 
 
 def _centre_window(spec: SweepSpec, rows, target, jobs, store, progress, note):
@@ -278,42 +242,6 @@ def _centre_window(spec: SweepSpec, rows, target, jobs, store, progress, note):
         note += (f"; then by {len(added)} more step(s) to x = {', '.join(f'{x:g}' for x in added)} "
                  f"so that the fit window is centred on the target")
     return rows, note
-
-
-def _crossing_index(rows, target: float) -> int:
-    """Index of the lower-x row of the first adjacent pair whose means bracket ``target``
-    (rows sorted by x); else the row nearest to it."""
-    means = np.array([r.mean for r in rows])
-    return next((i for i in range(len(rows) - 1)
-                 if min(means[i], means[i + 1]) <= target <= max(means[i], means[i + 1])),
-                int(np.argmin(np.abs(means - target))))
-
-
-def window_shortfall(rows, target: float, size: int) -> tuple[int, int]:
-    """(rows missing below, rows missing above) of a ``size``-row window centred on the
-    target crossing, which runs from ``(size − 1) // 2`` rows below the crossing's lower
-    row to ``size // 2`` rows above it (rows sorted by x)."""
-    rows = sorted(rows, key=lambda r: r.x)
-    k = _crossing_index(rows, target)
-    start = k - (size - 1) // 2
-    return max(0, -start), max(0, start + size - 1 - (len(rows) - 1))
-
-
-def fit_window(rows, target: float, size: int) -> list:
-    """``size`` consecutive rows (sorted by x) centred on where the means cross ``target``.
-
-    The crossing is the first adjacent pair of rows whose means bracket the target
-    (else the row nearest to it); the window starts ``(size − 1) // 2`` rows below the
-    crossing's lower row, clamped to the table.  All rows when there are no more
-    than ``size``."""
-    rows = sorted(rows, key=lambda r: r.x)
-    if size < 3:
-        raise ValueError(f"a quadratic needs a window of at least 3 rows, got {size}")
-    if len(rows) <= size:
-        return rows
-    k = _crossing_index(rows, target)
-    start = min(max(k - (size - 1) // 2, 0), len(rows) - size)
-    return rows[start:start + size]
 
 
 @dataclass(frozen=True)
