@@ -142,6 +142,7 @@ def main(argv=None) -> int:
     ap.add_argument("--radius-mm", help="cylinder / container radii [mm], comma-separated")
     ap.add_argument("--heights", help="release heights [mm] (unload)")
     ap.add_argument("--door-speed", type=float, default=None, help="door speed [mm/s] (unload)")
+    ap.add_argument("--floor", default=None, choices=("steel", "beet"), help="floor material (unload)")
     ap.add_argument("--cylinder-wall", default="analytic", choices=("analytic", "mesh"))
     ap.add_argument("--beet-beet", default="0.534,0.728,0.080", help="e,mu_s,mu_r")
     ap.add_argument("--seeds", default="0-2")
@@ -172,6 +173,8 @@ def main(argv=None) -> int:
                             over["release_height"] = v * 1e-3
                         if a.door_speed is not None:
                             over["door_speed"] = a.door_speed * 1e-3
+                        if a.floor is not None:
+                            over["floor"] = a.floor
                         p = unloading_params(a.fidelity, **over)
                     plist.append(p)
     fn = lift_run if a.kind == "lift" else unload_run
@@ -186,7 +189,7 @@ def main(argv=None) -> int:
             row.update(cylinder_radius_mm=p.cylinder_radius * 1e3, lift_speed_mm_s=p.lift_speed * 1e3)
         else:
             row.update(container_radius_mm=p.container_radius * 1e3, release_height_mm=p.release_height * 1e3,
-                       door_speed_mm_s=p.door_speed * 1e3)
+                       door_speed_mm_s=p.door_speed * 1e3, floor=p.floor)
         row.update(restitution=e, static_friction=mus, rolling_friction=mur, seed=p.seed)
         r = asdict(r)
         row.update(angle_deg=r["angle_deg"], std_deg=r["std_deg"], n_flanks=r["n_flanks"],

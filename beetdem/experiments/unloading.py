@@ -3,7 +3,8 @@
 
 Scene: an open steel cylinder (inner radius ``container_radius``; the analytic
 ``CylinderWall`` or a prism mesh as in :mod:`beetdem.experiments.repose`) whose bottom is a square steel plate at
-height ``release_height`` [m] above an infinite steel floor (z = 0); the beets
+height ``release_height`` [m] above an infinite floor (z = 0; steel, or beet
+material with the beet–beet contact as a stand-in for ground: ``floor``); the beets
 (``n_beets`` copies of the representative clump, seeded random placement
 without overlap) fill the container.  Phases (:func:`unloading_phases`):
 
@@ -40,6 +41,9 @@ from beetdem.materials import BEET_BEET, BEET_STEEL, Interaction
 from beetdem.measure import angle_of_repose_from_spheres
 
 FIDELITIES = ("quick", "full")
+FLOORS = ("steel", "beet")
+"""Floor materials: the steel plate of the bench tests, or a stand-in for ground under a
+field pile that takes the beet–beet contact (beet material, the beet–beet e, μs, μr)."""
 DOOR_SIDE = 2.4
 """Side of the square door plate, in container radii."""
 NOT_SCHEDULED = 1e9
@@ -57,6 +61,7 @@ class UnloadingParams:
     container_radius: float = 0.45       # [m]
     release_height: float = 0.80         # [m] container bottom above the floor
     door_speed: float = 0.5              # [m/s] the bottom plate slides open at this speed
+    floor: str = "steel"                 # FLOORS: the floor's material (NOTES.md, unloading study)
     seed: int = 0
     ke_per_beet: float = 1e-3            # [J]
     fill_min_duration: float = 0.6
@@ -77,6 +82,8 @@ class UnloadingParams:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)!r}")
         if self.fidelity not in FIDELITIES:
             raise ValueError(f"fidelity must be one of {FIDELITIES}, got {self.fidelity!r}")
+        if self.floor not in FLOORS:
+            raise ValueError(f"floor must be one of {FLOORS}, got {self.floor!r}")
         if self.cylinder_wall not in CYLINDER_WALLS:
             raise ValueError(f"cylinder_wall must be one of {CYLINDER_WALLS}, got {self.cylinder_wall!r}")
 
@@ -103,7 +110,8 @@ def build_scene(params: UnloadingParams):
     height = fill.top - z0 + template.bounding_radius
     scene = Scene(interactions={("beet", "beet"): params.beet_beet,
                                 ("beet", "steel"): params.beet_steel})
-    scene.add_wall(PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), name="floor"))
+    scene.add_wall(PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), material=params.floor,
+                             name="floor"))
     scene.add_wall(cylinder_wall(params.cylinder_wall, params.container_radius, height,
                                  params.cylinder_segments, base_z=z0, name="container"))
     side = DOOR_SIDE * params.container_radius
