@@ -51,3 +51,13 @@ def test_the_default_unloading_design_forms_a_pile_by_the_declared_rule(study):
                  & (study.door_speed_mm_s == p.door_speed * 1e3)]
     assert len(runs) >= 3
     assert is_pile(runs)
+
+
+def test_the_floor_is_steel_by_default_or_a_beet_ground_stand_in():
+    from beetdem.experiments.unloading import build_scene
+
+    assert unloading_params("full").floor == "steel"
+    scene, _, _ = build_scene(unloading_params("quick", floor="beet", n_beets=12))
+    assert scene.walls[0].name == "floor" and scene.walls[0].material == "beet"
+    with pytest.raises(ValueError, match="floor must be one of"):
+        unloading_params("full", floor="soil")
