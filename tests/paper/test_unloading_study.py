@@ -61,3 +61,21 @@ def test_the_floor_is_steel_by_default_or_a_beet_ground_stand_in():
     assert scene.walls[0].name == "floor" and scene.walls[0].material == "beet"
     with pytest.raises(ValueError, match="floor must be one of"):
         unloading_params("full", floor="soil")
+
+
+def test_the_default_design_follows_the_beet_floor_study_by_its_declared_rule(study):
+    """Second study (NOTES.md, declared before its runs): candidates in order (beet floor,
+    0.8 m), (beet floor, 0.4 m); the first that forms a pile by the rule becomes the
+    default; if none does, the default stays the steel floor at 0.8 m."""
+    runs = study[study.study == "floor-beet"]
+    passing = None
+    for height in (800, 400):
+        cand = runs[runs.release_height_mm == height]
+        assert len(cand) >= 3, f"candidate {height} mm has {len(cand)} runs"
+        if passing is None and is_pile(cand):
+            passing = height
+    p = unloading_params("full")
+    if passing is None:
+        assert (p.floor, p.release_height) == ("steel", 0.8)
+    else:
+        assert (p.floor, p.release_height) == ("beet", passing / 1e3)
