@@ -33,6 +33,8 @@ import math
 
 import numpy as np
 
+from numba import njit
+
 from beetdem._jit import kernel
 from beetdem.materials import ROLLING_MODELS, Interaction, Material
 
@@ -43,6 +45,16 @@ assert set(_ROLL_CODE) == set(ROLLING_MODELS)
 # Columns of the per-material-pair parameter table (built once at set-up).
 P_ESTAR, P_GSTAR, P_BETA, P_MUS, P_MUR, P_ROLL, P_ETA_R = range(7)
 N_PAIR_PARAMS = 7
+
+
+# The per-contact law is inlined into its callers (pair_forces, wall_forces) at the
+# Numba-IR level: as separate LLVM functions they were called once per contact with
+# ~50 stack arguments and an NRT incref/decref pair for each array view passed
+# (params, hist, rhist).  Same options as beetdem._jit.kernel plus inline="always";
+# inlining changes no floating-point operation (no fastmath), so results are
+# bitwise identical.  (A local variant: beetdem/_jit.py is not the engine's file.)
+_inlined_kernel = njit(cache=True, inline="always", fastmath=False, error_model="numpy",
+                       nogil=True)
 
 
 def damping_ratio_beta(restitution: float) -> float:
@@ -84,7 +96,7 @@ def normal_hertz(delta, vn, rstar, mstar, estar, beta, clip):
     return _normal_hertz(delta, math.sqrt(rstar * delta), vn, mstar, estar, beta, clip)
 
 
-@kernel
+@_inlined_kernel
 def _normal_hertz(delta, sqrt_rd, vn, mstar, estar, beta, clip):
     """:func:`normal_hertz` with √(R* δ) given (shared with the tangential stiffness)."""
     f_elastic = 4.0 / 3.0 * estar * sqrt_rd * delta
@@ -104,10 +116,30 @@ def tangential_mindlin(nx, ny, nz, vtx, vty, vtz, utx, uty, utz, spin_n, hist, d
                                math.sqrt(rstar * delta), mstar, gstar, beta, mu_s, fn_total, dt)
 
 
-@kernel
+@_inlined_kernel
 def _tangential_mindlin(nx, ny, nz, vtx, vty, vtz, utx, uty, utz, spin_n, hist, sqrt_rd,
                         mstar, gstar, beta, mu_s, fn_total, dt):
-    """Tangential force (3-vector) with a history spring, updated in place.
+    """:func:`_tangential_step` on the history array ``hist`` (4 floats), updated in place.
+    Returns (ftx, fty, ftz, elastic_energy)."""
+    fx, fy, fz, energy, hx, hy, hz, st = _tangential_step(
+        nx, ny, nz, vtx, vty, vtz, utx, uty, utz, spin_n, hist[0], hist[1], hist[2], hist[3],
+        sqrt_rd, mstar, gstar, beta, mu_s, fn_total, dt)
+    hist[0] = hx
+    hist[1] = hy
+    hist[2] = hz
+    hist[3] = st
+    return fx, fy, fz, energy
+
+
+@_inlined_kernel
+def _tangential_step(nx, ny, nz, vtx, vty, vtz, utx, uty, utz, spin_n, hx, hy, hz, st_old,
+                     sqrt_rd, mstar, gstar, beta, mu_s, fn_total, dt):
+    """Tangential force (3-vector) with a history spring: one step of the spring.
+
+    The history (hx, hy, hz, st_old) holds the tangential displacement δt [m] and the
+    tangential stiffness St [N/m] of the step that stored it (0 for a new contact);
+    the updated history is returned (scalars in and out, so that the per-pair loop
+    creates no array views).
 
     ``hist`` holds the tangential displacement δt [m] in hist[0:3] and the
     tangential stiffness St [N/m] of the step that stored it in hist[3]
@@ -140,9 +172,9 @@ def _tangential_mindlin(nx, ny, nz, vtx, vty, vtz, utx, uty, utz, spin_n, hist, 
     dashpot exceeds μs|Fn|, as at the start of every impact, that spring points the wrong
     way and the next steps' friction pushes along the slip — gross-sliding impacts then
     lose ~15 % of μ∫|Fn| dt.)
-    Returns (ftx, fty, ftz, elastic_energy) with elastic energy ½ St |δt|² [J].
+    Returns (ftx, fty, ftz, elastic_energy, hx, hy, hz, st) with elastic energy
+    ½ St |δt|² [J] and the new history.
     """
-    hx, hy, hz = hist[0], hist[1], hist[2]
     mag0 = math.sqrt(hx * hx + hy * hy + hz * hz)
     dn = hx * nx + hy * ny + hz * nz
     hx -= dn * nx
@@ -165,7 +197,6 @@ def _tangential_mindlin(nx, ny, nz, vtx, vty, vtz, utx, uty, utz, spin_n, hist, 
             hy = hy * ca + cy * sa
             hz = hz * ca + cz * sa
     st = 8.0 * gstar * sqrt_rd
-    st_old = hist[3]
     if st_old > 0.0 and st > st_old:  # loading: keep the spring force, not the displacement
         s = st_old / st
         hx *= s
@@ -194,22 +225,33 @@ def _tangential_mindlin(nx, ny, nz, vtx, vty, vtz, utx, uty, utz, spin_n, hist, 
             hx = s * fx
             hy = s * fy
             hz = s * fz
-    hist[0] = hx
-    hist[1] = hy
-    hist[2] = hz
-    hist[3] = st
     energy = 0.5 * st * (hx * hx + hy * hy + hz * hz)
-    return fx, fy, fz, energy
+    return fx, fy, fz, energy, hx, hy, hz, st
 
 
-@kernel
+@_inlined_kernel
 def rolling_epsd(nx, ny, nz, wx, wy, wz, px, py, pz, rhist, sn, rstar, mu_r, eta_r,
                  inertia_r, fn_total, dt):
+    """:func:`_rolling_epsd_step` on the rolling history array ``rhist`` (3 floats),
+    updated in place.  Returns (mx, my, mz)."""
+    mx, my, mz, hx, hy, hz = _rolling_epsd_step(nx, ny, nz, wx, wy, wz, px, py, pz, rhist[0],
+                                                rhist[1], rhist[2], sn, rstar, mu_r, eta_r,
+                                                inertia_r, fn_total, dt)
+    rhist[0] = hx
+    rhist[1] = hy
+    rhist[2] = hz
+    return mx, my, mz
+
+
+@_inlined_kernel
+def _rolling_epsd_step(nx, ny, nz, wx, wy, wz, px, py, pz, hx, hy, hz, sn, rstar, mu_r, eta_r,
+                       inertia_r, fn_total, dt):
     """Type C elastic–plastic spring–dashpot rolling torque on body i (Ai et al. 2011).
 
     w: mid-step relative angular velocity ω_i − ω_j; p: its end-of-step
-    prediction (for the dashpot).  ``rhist`` is the rolling spring's angle
+    prediction (for the dashpot).  (hx, hy, hz) is the rolling spring's angle
     vector [rad], kept in the tangent plane.  kr = 2.25 Sn μr² R*², |M| ≤ μr R* |Fn|.
+    Returns (mx, my, mz, hx, hy, hz): the torque and the new angle vector.
     """
     wn = wx * nx + wy * ny + wz * nz
     wx -= wn * nx
@@ -219,7 +261,6 @@ def rolling_epsd(nx, ny, nz, wx, wy, wz, px, py, pz, rhist, sn, rstar, mu_r, eta
     px -= pn * nx
     py -= pn * ny
     pz -= pn * nz
-    hx, hy, hz = rhist[0], rhist[1], rhist[2]
     dn = hx * nx + hy * ny + hz * nz
     hx = hx - dn * nx + wx * dt
     hy = hy - dn * ny + wy * dt
@@ -244,13 +285,10 @@ def rolling_epsd(nx, ny, nz, wx, wy, wz, px, py, pz, rhist, sn, rstar, mu_r, eta
         mx -= cr * px
         my -= cr * py
         mz -= cr * pz
-    rhist[0] = hx
-    rhist[1] = hy
-    rhist[2] = hz
-    return mx, my, mz
+    return mx, my, mz, hx, hy, hz
 
 
-@kernel
+@_inlined_kernel
 def resolve_contact(params, clip, dt, nx, ny, nz, delta, rstar, mstar, inertia_r,
                     uhx, uhy, uhz, vpx, vpy, vpz, whx, why, whz, wpx, wpy, wpz, spin_n,
                     hist, rhist, arm_i, arm_j):
@@ -261,33 +299,70 @@ def resolve_contact(params, clip, dt, nx, ny, nz, delta, rstar, mstar, inertia_r
     predicted end-of-step; wh* / wp*: the same for relative angular
     velocity; spin_n: the pair's mean spin about n, ½(ω_i + ω_j)·n [rad/s] (a wall
     counts with its own angular velocity), which turns the tangential spring;
-    hist: δt and the stiffness that stored it (4 floats).  arm_i / arm_j:
+    hist: δt and the stiffness that stored it (4 floats), rhist: the epsd rolling
+    spring's angle (3 floats), both updated in place.  arm_i / arm_j:
     distance contact point → centre of mass of each body (arm_j = 0 for a wall).
     Returns (fx, fy, fz, mx, my, mz, roll_i, roll_j, energy): force on i, epsd
     rolling torque on i (j gets −M), cdt rolling torque magnitudes of each body,
-    elastic energy stored in the contact.
+    elastic energy stored in the contact.  (:func:`contact_step` with the parameter
+    row and the history arrays unpacked.)
     """
-    estar = params[P_ESTAR]
+    model = int(params[P_ROLL])
+    (fx, fy, fz, mx, my, mz, roll_i, roll_j, energy, h0, h1, h2, h3, r0, r1, r2) = contact_step(
+        (params[P_ESTAR], params[P_GSTAR], params[P_BETA], params[P_MUS], params[P_MUR],
+         params[P_ETA_R]), model, clip, dt, nx, ny, nz, delta, rstar, mstar, inertia_r,
+        uhx, uhy, uhz, vpx, vpy, vpz, whx, why, whz, wpx, wpy, wpz, spin_n,
+        (hist[0], hist[1], hist[2], hist[3]), (rhist[0], rhist[1], rhist[2]), arm_i, arm_j)
+    hist[0] = h0
+    hist[1] = h1
+    hist[2] = h2
+    hist[3] = h3
+    if model == ROLL_EPSD:
+        rhist[0] = r0
+        rhist[1] = r1
+        rhist[2] = r2
+    return fx, fy, fz, mx, my, mz, roll_i, roll_j, energy
+
+
+@_inlined_kernel
+def contact_step(par, model, clip, dt, nx, ny, nz, delta, rstar, mstar, inertia_r,
+                 uhx, uhy, uhz, vpx, vpy, vpz, whx, why, whz, wpx, wpy, wpz, spin_n,
+                 hist, rhist, arm_i, arm_j):
+    """:func:`resolve_contact` on scalars and tuples: par = the pair-table entries
+    (E*, G*, β, μs, μr, ηr), model = the rolling model code, hist = the tangential
+    history (h0, h1, h2) = δt [m] and h3 = St of the step that stored it [N/m],
+    rhist = the epsd rolling angle (r0, r1, r2) [rad].  (Fewer than 30 arguments:
+    CPython passes longer calls as *args, which Numba cannot inline.)
+
+    Returns (fx, fy, fz, mx, my, mz, roll_i, roll_j, energy, h0, h1, h2, h3, r0, r1, r2):
+    the outputs of :func:`resolve_contact` and the new history (the rolling angle is
+    returned unchanged unless the model is epsd).  The kernels' per-contact loops call
+    this form so that they create no array views (each view cost an NRT reference
+    count increment and decrement per contact).
+    """
+    estar, gstar, beta, mu_s, mu_r, eta_r = par
+    h0, h1, h2, h3 = hist
+    r0, r1, r2 = rhist
     vn_p = vpx * nx + vpy * ny + vpz * nz
     sqrt_rd = math.sqrt(rstar * delta)
-    fn, f_el, sn = _normal_hertz(delta, sqrt_rd, vn_p, mstar, estar, params[P_BETA], clip)
+    fn, f_el, sn = _normal_hertz(delta, sqrt_rd, vn_p, mstar, estar, beta, clip)
     un_h = uhx * nx + uhy * ny + uhz * nz
-    ftx, fty, ftz, e_t = _tangential_mindlin(
+    ftx, fty, ftz, e_t, h0, h1, h2, h3 = _tangential_step(
         nx, ny, nz, vpx - vn_p * nx, vpy - vn_p * ny, vpz - vn_p * nz,
-        uhx - un_h * nx, uhy - un_h * ny, uhz - un_h * nz, spin_n, hist, sqrt_rd,
-        mstar, params[P_GSTAR], params[P_BETA], params[P_MUS], fn, dt)
+        uhx - un_h * nx, uhy - un_h * ny, uhz - un_h * nz, spin_n, h0, h1, h2, h3, sqrt_rd,
+        mstar, gstar, beta, mu_s, fn, dt)
     mx = 0.0
     my = 0.0
     mz = 0.0
     roll_i = 0.0
     roll_j = 0.0
-    model = int(params[P_ROLL])
-    mu_r = params[P_MUR]
     if model == ROLL_CDT:
         roll_i = mu_r * abs(fn) * arm_i
         roll_j = mu_r * abs(fn) * arm_j
     elif model == ROLL_EPSD:
-        mx, my, mz = rolling_epsd(nx, ny, nz, whx, why, whz, wpx, wpy, wpz,
-                                  rhist, sn, rstar, mu_r, params[P_ETA_R], inertia_r, fn, dt)
+        mx, my, mz, r0, r1, r2 = _rolling_epsd_step(nx, ny, nz, whx, why, whz, wpx, wpy, wpz,
+                                                    r0, r1, r2, sn, rstar, mu_r, eta_r,
+                                                    inertia_r, fn, dt)
     energy = 0.4 * f_el * delta + e_t   # 8/15 E* √R* δ^{5/2} = (2/5) Fn_el δ
-    return (fn * nx + ftx, fn * ny + fty, fn * nz + ftz, mx, my, mz, roll_i, roll_j, energy)
+    return (fn * nx + ftx, fn * ny + fty, fn * nz + ftz, mx, my, mz, roll_i, roll_j, energy,
+            h0, h1, h2, h3, r0, r1, r2)

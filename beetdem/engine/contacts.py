@@ -7,7 +7,8 @@ formed afterwards in a fixed order by :mod:`beetdem.engine.integrate`.
 import math
 
 from beetdem._jit import kernel, prange
-from beetdem.engine.contact_law import P_ROLL, ROLL_CDT, ROLL_EPSD, resolve_contact
+from beetdem.engine.contact_law import (P_BETA, P_ESTAR, P_ETA_R, P_GSTAR, P_MUR, P_MUS, P_ROLL,
+                                        ROLL_CDT, ROLL_EPSD, contact_step)
 from beetdem.engine.rotation import cross
 from beetdem.engine.wall_kernels import (FEATURE_EDGE, FEATURE_FACE, FEATURE_VERTEX,
                                          closest_point_triangle, cylinder_contact,
@@ -67,8 +68,9 @@ def pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, 
         sx, sy, sz = _point_velocity(vel_pred, w_pred, pos, bj, cpx, cpy, cpz)
         rstar = elem_radius[i] * elem_radius[j] / (elem_radius[i] + elem_radius[j])
         mstar = mass[bi] * mass[bj] / (mass[bi] + mass[bj])
-        params = pair_table[body_mat[bi], body_mat[bj]]
-        model = params[P_ROLL]
+        mi = body_mat[bi]
+        mj = body_mat[bj]
+        model = int(pair_table[mi, mj, P_ROLL])
         inertia_r = 0.0   # only the epsd rolling model reads it
         arm_i = 0.0       # only cdt reads the arms
         arm_j = 0.0
@@ -81,13 +83,25 @@ def pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, 
             arm_j = math.sqrt((cpx - pos[bj, 0])**2 + (cpy - pos[bj, 1])**2 + (cpz - pos[bj, 2])**2)
         spin_n = 0.5 * ((w_half[bi, 0] + w_half[bj, 0]) * nx + (w_half[bi, 1] + w_half[bj, 1]) * ny
                         + (w_half[bi, 2] + w_half[bj, 2]) * nz)
-        fx, fy, fz, mx, my, mz, roll_i, roll_j, energy = resolve_contact(
-            params, clip, dt, nx, ny, nz, delta, rstar, mstar, inertia_r,
-            ux - qx, uy - qy, uz - qz, vx - sx, vy - sy, vz - sz,
+        (fx, fy, fz, mx, my, mz, roll_i, roll_j, energy,
+         h0, h1, h2, h3, r0, r1, r2) = contact_step(
+            (pair_table[mi, mj, P_ESTAR], pair_table[mi, mj, P_GSTAR],
+             pair_table[mi, mj, P_BETA], pair_table[mi, mj, P_MUS], pair_table[mi, mj, P_MUR],
+             pair_table[mi, mj, P_ETA_R]), model, clip, dt, nx, ny, nz, delta, rstar, mstar,
+            inertia_r, ux - qx, uy - qy, uz - qz, vx - sx, vy - sy, vz - sz,
             w_half[bi, 0] - w_half[bj, 0], w_half[bi, 1] - w_half[bj, 1],
             w_half[bi, 2] - w_half[bj, 2], w_pred[bi, 0] - w_pred[bj, 0],
             w_pred[bi, 1] - w_pred[bj, 1], w_pred[bi, 2] - w_pred[bj, 2], spin_n,
-            hist[p], rhist[p], arm_i, arm_j)
+            (hist[p, 0], hist[p, 1], hist[p, 2], hist[p, 3]), (rhist[p, 0], rhist[p, 1],
+                                                                 rhist[p, 2]), arm_i, arm_j)
+        hist[p, 0] = h0
+        hist[p, 1] = h1
+        hist[p, 2] = h2
+        hist[p, 3] = h3
+        if model == ROLL_EPSD:
+            rhist[p, 0] = r0
+            rhist[p, 1] = r1
+            rhist[p, 2] = r2
         out_force[p, 0], out_force[p, 1], out_force[p, 2] = fx, fy, fz
         out_torque[p, 0], out_torque[p, 1], out_torque[p, 2] = mx, my, mz
         out_cp[p, 0], out_cp[p, 1], out_cp[p, 2] = cpx, cpy, cpz
@@ -323,18 +337,12 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
             cpx, cpy, cpz = cx - a * nx, cy - a * ny, cz - a * nz
             key = new_i[e, k, 0]
             w = new_i[e, k, 1]
-            hist = new_f[e, k, 15:19]
-            rhist = new_f[e, k, 19:22]
-            hist[3] = 0.0
-            for c in range(3):
-                hist[c] = 0.0
-                rhist[c] = 0.0
+            h0, h1, h2, h3, r0, r1, r2 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
             for s in range(slot_n[e]):
                 if slot_key[e, s] == key and slot_wall[e, s] == w:
-                    hist[3] = slot_hist[e, s, 3]
-                    for c in range(3):
-                        hist[c] = slot_hist[e, s, c]
-                        rhist[c] = slot_rhist[e, s, c]
+                    h0, h1, h2, h3 = (slot_hist[e, s, 0], slot_hist[e, s, 1], slot_hist[e, s, 2],
+                                      slot_hist[e, s, 3])
+                    r0, r1, r2 = slot_rhist[e, s, 0], slot_rhist[e, s, 1], slot_rhist[e, s, 2]
                     break
             kin = wall_kin[w]
             sx, sy, sz = cross(kin[3], kin[4], kin[5], cpx - kin[6], cpy - kin[7], cpz - kin[8])
@@ -344,14 +352,22 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
             ux, uy, uz = _point_velocity(vel_half, w_half, pos, b, cpx, cpy, cpz)
             vx, vy, vz = _point_velocity(vel_pred, w_pred, pos, b, cpx, cpy, cpz)
             arm = math.sqrt((cpx - pos[b, 0])**2 + (cpy - pos[b, 1])**2 + (cpz - pos[b, 2])**2)
-            fx, fy, fz, mx, my, mz, roll_i, roll_j, energy = resolve_contact(
-                pair_table[body_mat[b], wall_mat[w]], clip, dt, nx, ny, nz, delta, r, mass[b],
+            mb = body_mat[b]
+            mw = wall_mat[w]
+            (fx, fy, fz, mx, my, mz, roll_i, roll_j, energy,
+             h0, h1, h2, h3, r0, r1, r2) = contact_step(
+                (pair_table[mb, mw, P_ESTAR], pair_table[mb, mw, P_GSTAR],
+                 pair_table[mb, mw, P_BETA], pair_table[mb, mw, P_MUS], pair_table[mb, mw, P_MUR],
+                 pair_table[mb, mw, P_ETA_R]), int(pair_table[mb, mw, P_ROLL]), clip, dt,
+                nx, ny, nz, delta, r, mass[b],
                 _mean_inertia(inertia, b), ux - sx, uy - sy, uz - sz, vx - sx, vy - sy, vz - sz,
                 w_half[b, 0] - kin[3], w_half[b, 1] - kin[4], w_half[b, 2] - kin[5],
                 w_pred[b, 0] - kin[3], w_pred[b, 1] - kin[4], w_pred[b, 2] - kin[5],
                 0.5 * ((w_half[b, 0] + kin[3]) * nx + (w_half[b, 1] + kin[4]) * ny
                        + (w_half[b, 2] + kin[5]) * nz),
-                hist, rhist, arm, 0.0)
+                (h0, h1, h2, h3), (r0, r1, r2), arm, 0.0)
+            new_f[e, k, 15], new_f[e, k, 16], new_f[e, k, 17], new_f[e, k, 18] = h0, h1, h2, h3
+            new_f[e, k, 19], new_f[e, k, 20], new_f[e, k, 21] = r0, r1, r2
             new_f[e, k, 4], new_f[e, k, 5], new_f[e, k, 6] = cpx, cpy, cpz
             new_f[e, k, 7], new_f[e, k, 8], new_f[e, k, 9] = fx, fy, fz
             new_f[e, k, 10], new_f[e, k, 11], new_f[e, k, 12] = mx, my, mz
