@@ -160,40 +160,83 @@ def _add_contact(b, pos, fx, fy, fz, cx, cy, cz, acc):
 @kernel(parallel=True)
 def reduce_forces(body_elem_start, pos, mass, gravity, row_start, col_start, col_pair,
                   pair_force, pair_torque, pair_cp, pair_roll, slot_n, slot_force, slot_torque,
-                  slot_cp, slot_roll, force, torque, roll, acc):
+                  slot_cp, slot_roll, force, torque, roll, acc, contact_torques=True):
     """Sum contact forces and torques (about the centre of mass) onto each body,
-    in a fixed order: element by element, its pair rows, its pair columns, its wall slots."""
+    in a fixed order: element by element, its pair rows, its pair columns, its wall slots.
+
+    ``contact_torques``: add the contacts' own torques (pair_torque, slot_torque);
+    False is allowed only when every one of them is +0.0 (no epsd interaction in the
+    scene: only epsd writes a nonzero torque), which skips reading them.  Skipping
+    an addition of ±0.0 changes no sum here: a sum started at +0.0 never becomes
+    −0.0 under round-to-nearest, and s + (±0.0) = s for every other s.
+
+    Each contact adds F and (x_c − x_b) × F, then its own torque M (epsd rolling), to
+    the running sums; the sums are kept in local variables (registers) and written to
+    ``acc[b]`` at the end — the same additions in the same order as accumulating in
+    ``acc[b]`` itself, without a store and reload per addition.
+    """
     for b in prange(pos.shape[0]):
-        a = acc[b]
-        for c in range(6):
-            a[c] = 0.0
+        px, py, pz = pos[b, 0], pos[b, 1], pos[b, 2]
+        a0 = 0.0
+        a1 = 0.0
+        a2 = 0.0
+        a3 = 0.0
+        a4 = 0.0
+        a5 = 0.0
         r = 0.0
         for e in range(body_elem_start[b], body_elem_start[b + 1]):
             for p in range(row_start[e], row_start[e + 1]):
-                _add_contact(b, pos, pair_force[p, 0], pair_force[p, 1], pair_force[p, 2],
-                             pair_cp[p, 0], pair_cp[p, 1], pair_cp[p, 2], a)
-                a[3] += pair_torque[p, 0]
-                a[4] += pair_torque[p, 1]
-                a[5] += pair_torque[p, 2]
+                fx, fy, fz = pair_force[p, 0], pair_force[p, 1], pair_force[p, 2]
+                tx, ty, tz = cross(pair_cp[p, 0] - px, pair_cp[p, 1] - py, pair_cp[p, 2] - pz,
+                                   fx, fy, fz)
+                a0 += fx
+                a1 += fy
+                a2 += fz
+                a3 += tx
+                a4 += ty
+                a5 += tz
+                if contact_torques:
+                    a3 += pair_torque[p, 0]
+                    a4 += pair_torque[p, 1]
+                    a5 += pair_torque[p, 2]
                 r += pair_roll[p, 0]
             for k in range(col_start[e], col_start[e + 1]):
                 p = col_pair[k]
-                _add_contact(b, pos, -pair_force[p, 0], -pair_force[p, 1], -pair_force[p, 2],
-                             pair_cp[p, 0], pair_cp[p, 1], pair_cp[p, 2], a)
-                a[3] -= pair_torque[p, 0]
-                a[4] -= pair_torque[p, 1]
-                a[5] -= pair_torque[p, 2]
+                fx, fy, fz = -pair_force[p, 0], -pair_force[p, 1], -pair_force[p, 2]
+                tx, ty, tz = cross(pair_cp[p, 0] - px, pair_cp[p, 1] - py, pair_cp[p, 2] - pz,
+                                   fx, fy, fz)
+                a0 += fx
+                a1 += fy
+                a2 += fz
+                a3 += tx
+                a4 += ty
+                a5 += tz
+                if contact_torques:
+                    a3 -= pair_torque[p, 0]
+                    a4 -= pair_torque[p, 1]
+                    a5 -= pair_torque[p, 2]
                 r += pair_roll[p, 1]
             for s in range(slot_n[e]):
-                _add_contact(b, pos, slot_force[e, s, 0], slot_force[e, s, 1], slot_force[e, s, 2],
-                             slot_cp[e, s, 0], slot_cp[e, s, 1], slot_cp[e, s, 2], a)
-                a[3] += slot_torque[e, s, 0]
-                a[4] += slot_torque[e, s, 1]
-                a[5] += slot_torque[e, s, 2]
+                fx, fy, fz = slot_force[e, s, 0], slot_force[e, s, 1], slot_force[e, s, 2]
+                tx, ty, tz = cross(slot_cp[e, s, 0] - px, slot_cp[e, s, 1] - py,
+                                   slot_cp[e, s, 2] - pz, fx, fy, fz)
+                a0 += fx
+                a1 += fy
+                a2 += fz
+                a3 += tx
+                a4 += ty
+                a5 += tz
+                if contact_torques:
+                    a3 += slot_torque[e, s, 0]
+                    a4 += slot_torque[e, s, 1]
+                    a5 += slot_torque[e, s, 2]
                 r += slot_roll[e, s]
-        for c in range(3):
-            force[b, c] = a[c] + mass[b] * gravity[c]
-            torque[b, c] = a[3 + c]
+        acc[b, 0], acc[b, 1], acc[b, 2] = a0, a1, a2
+        acc[b, 3], acc[b, 4], acc[b, 5] = a3, a4, a5
+        force[b, 0] = a0 + mass[b] * gravity[0]
+        force[b, 1] = a1 + mass[b] * gravity[1]
+        force[b, 2] = a2 + mass[b] * gravity[2]
+        torque[b, 0], torque[b, 1], torque[b, 2] = a3, a4, a5
         roll[b] = r
 
 

@@ -19,6 +19,7 @@ status ``NEEDS_CAPACITY``; Python grows the arrays and resumes the step.
 from beetdem._jit import kernel
 from beetdem.engine import contacts as _c
 from beetdem.engine import integrate as _i
+from beetdem.engine.contact_law import P_ROLL, ROLL_EPSD
 from beetdem.engine.neighbours import build_pairs
 from beetdem.engine.wall_candidates import build_wall_candidates, mesh_walls_moved
 from beetdem.engine.wall_kernels import update_wall_pose
@@ -50,7 +51,19 @@ def compute_forces(dt, gravity, clip, pair_table, n_pairs, B, E, P, W, S):
                    cand_i, new_f, new_i, overflow, wc_n, wc_wall, wc_tri)
     _i.reduce_forces(body_elem_start, pos, mass, gravity, row_start, col_start, col_pair,
                      p_force, p_torque, p_cp, p_roll, slot_n, slot_force, slot_torque, slot_cp,
-                     slot_roll, force, torque, roll, acc)
+                     slot_roll, force, torque, roll, acc, _any_epsd(pair_table))
+
+
+@kernel
+def _any_epsd(pair_table):
+    """True if some material pair uses the epsd rolling model — the only sub-model that
+    gives a contact its own torque (with none, every pair/slot torque is +0.0 and
+    reduce_forces may skip them, bitwise neutrally)."""
+    for a in range(pair_table.shape[0]):
+        for b in range(pair_table.shape[1]):
+            if pair_table[a, b, P_ROLL] == ROLL_EPSD:
+                return True
+    return False
 
 
 @kernel
