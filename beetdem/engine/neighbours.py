@@ -3,9 +3,10 @@
 Candidate pairs (i < j, different bodies, centre distance < r_i + r_j + skin)
 are stored row-wise by i (CSR: ``row_start``, ``pair_j``), built in two
 parallel passes (count, fill) in a fixed order, so the list is identical for
-any thread count.  The pair arrays have a capacity with headroom; a build that
-needs more returns the required size and changes nothing, and Python grows the
-arrays.  Tangential and rolling history of pairs that survive a rebuild is
+any thread count; the counting pass keeps up to ``SCAN_SCRATCH`` partners per
+element, which the fill pass copies instead of scanning again.  The pair arrays
+have a capacity with headroom; a build that needs more returns the required size
+and changes nothing, and Python grows the arrays.  Tangential and rolling history of pairs that survive a rebuild is
 carried over by looking j up in i's old row (the tangential history is 4 floats:
 δt and the stiffness that stored it, :func:`contact_law.tangential_mindlin`).
 A column index (the pairs in which an element is j) is built serially for the
@@ -19,6 +20,8 @@ import numpy as np
 from beetdem._jit import kernel, prange
 
 _P1, _P2, _P3 = 73856093, 19349663, 83492791
+SCAN_SCRATCH = 32
+"""Partners per element kept from the counting scan (more: that element is scanned again)."""
 
 
 @kernel
@@ -28,9 +31,21 @@ def _bucket(ix, iy, iz, mask):
 
 @kernel(parallel=True)
 def _scan_pairs(elem_pos, elem_radius, elem_body, skin, cell, bucket_start, order, mask,
-                row_start, pair_j, counts, count_only):
+                row_start, pair_j, counts, count_only, scratch):
+    """Candidate partners j of every element i, in a fixed order (the 27 cells
+    dx, dy, dz = −1..1 lexicographically, within a cell by ascending index).
+
+    count_only: count them into counts[i] and keep the first ``scratch.shape[1]`` of
+    them in scratch[i]; else write them to pair_j[row_start[i]:], copied from scratch
+    when they all fit there (the same list), else scanned again."""
     n = elem_pos.shape[0]
+    cap = scratch.shape[1]
     for i in prange(n):
+        if not count_only and counts[i] <= cap:
+            base = row_start[i]
+            for k in range(counts[i]):
+                pair_j[base + k] = scratch[i, k]
+            continue
         k = 0
         base = row_start[i]
         for dx in range(-1, 2):
@@ -51,6 +66,8 @@ def _scan_pairs(elem_pos, elem_radius, elem_body, skin, cell, bucket_start, orde
                         if rx * rx + ry * ry + rz * rz < cut * cut:
                             if not count_only:
                                 pair_j[base + k] = j
+                            elif k < cap:
+                                scratch[i, k] = j
                             k += 1
         counts[i] = k
 
@@ -93,15 +110,21 @@ def build_pairs(elem_pos, elem_radius, elem_body, skin, row_start, pair_i, pair_
         iz = int(math.floor(elem_pos[e, 2] / h))
         cell[e, 0], cell[e, 1], cell[e, 2] = ix, iy, iz
         bucket[e] = _bucket(ix, iy, iz, mask)
-    order = np.argsort(bucket, kind="mergesort")
     bucket_start = np.zeros(size + 1, np.int64)
     for e in range(n):
         bucket_start[bucket[e] + 1] += 1
     for b in range(size):
         bucket_start[b + 1] += bucket_start[b]
+    # elements ordered by bucket, ties by index: the stable argsort of ``bucket``, by counting
+    order = np.empty(n, np.int64)
+    fill = bucket_start[:size].copy()
+    for e in range(n):
+        order[fill[bucket[e]]] = e
+        fill[bucket[e]] += 1
     counts = np.zeros(n, np.int64)
+    scratch = np.empty((n, SCAN_SCRATCH), np.int64)
     _scan_pairs(elem_pos, elem_radius, elem_body, skin, cell, bucket_start, order, mask,
-                row_start, pair_j, counts, True)
+                row_start, pair_j, counts, True, scratch)
     total = counts.sum()
     if total > pair_j.shape[0]:
         return -total
@@ -114,7 +137,7 @@ def build_pairs(elem_pos, elem_radius, elem_body, skin, row_start, pair_i, pair_
     for i in range(n):
         row_start[i + 1] = row_start[i] + counts[i]
     _scan_pairs(elem_pos, elem_radius, elem_body, skin, cell, bucket_start, order, mask,
-                row_start, pair_j, counts, False)
+                row_start, pair_j, counts, False, scratch)
     _carry_history(row_start, pair_j, old_row_start, old_pair_j, old_hist, old_rhist, hist, rhist)
     for i in range(n):
         for p in range(row_start[i], row_start[i + 1]):
