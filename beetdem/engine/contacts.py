@@ -6,6 +6,8 @@ formed afterwards in a fixed order by :mod:`beetdem.engine.integrate`.
 
 import math
 
+from numba import get_thread_id
+
 from beetdem._jit import kernel, prange
 from beetdem.engine.contact_law import (P_BETA, P_ESTAR, P_ETA_R, P_GSTAR, P_MUR, P_MUS, P_ROLL,
                                         ROLL_CDT, ROLL_EPSD, contact_step)
@@ -188,7 +190,8 @@ def _mesh_candidates(e, cx, cy, cz, r, t0, t1, tri_list, k0, k1, use_list, tri_c
     1e-9 r): on a flat mesh an element whose face contact is on one triangle can be
     within reach of an edge or vertex of a triangle that only shares a vertex with it.
     Candidates are written to cand_f[e, k] = (delta, nx, ny, nz, qx, qy, qz) and
-    cand_i[e, k] = (feature, global id, key, kept); returns their count.
+    cand_i[e, k] = (feature, global id, key, kept), ``e`` being the scratch row (the
+    executing thread's in :func:`wall_forces`); returns their count.
     """
     nc = 0
     n_iter = k1 - k0 if use_list else t1 - t0
@@ -276,8 +279,14 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
 
     Only the element's wall candidates (:mod:`beetdem.engine.wall_candidates`) are
     tested: whole walls, or a mesh's candidate triangles; wc_n[e] < 0 means every
-    wall in full."""
+    wall in full.
+
+    cand_f, cand_i, new_f, new_i are scratch rows of the executing thread
+    (``get_thread_id()``; at least as many rows as Numba threads), so that they stay
+    in cache; every entry read is written first for the same element.
+    """
     for e in prange(elem_pos.shape[0]):
+        t = get_thread_id()
         cx, cy, cz = elem_pos[e, 0], elem_pos[e, 1], elem_pos[e, 2]
         r = elem_radius[e]
         n_new = 0
@@ -299,20 +308,20 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
             q = q_end
             kind = wall_kind[w]
             if kind == WALL_MESH:
-                nc = _mesh_candidates(e, cx, cy, cz, r, tri_start[w], tri_start[w + 1], wc_tri[e],
+                nc = _mesh_candidates(t, cx, cy, cz, r, tri_start[w], tri_start[w + 1], wc_tri[e],
                                       q0, q_end, listed, tri_cur, tri_vert, tri_edge, tri_key,
                                       edge_tris, edge_verts, edge_key, vert_key, vert_tri_start,
                                       vert_tris, cand_f, cand_i)
                 for k in range(nc):
-                    if cand_i[e, k, 3] == 0:
+                    if cand_i[t, k, 3] == 0:
                         continue
                     if n_new >= MAX_WALL_CONTACTS:
                         overflow[e] = 1
                         break
                     for c in range(7):
-                        new_f[e, n_new, c] = cand_f[e, k, c]
-                    new_i[e, n_new, 0] = cand_i[e, k, 2]
-                    new_i[e, n_new, 1] = w
+                        new_f[t, n_new, c] = cand_f[t, k, c]
+                    new_i[t, n_new, 0] = cand_i[t, k, 2]
+                    new_i[t, n_new, 1] = w
                     n_new += 1
             else:
                 if kind == WALL_PLANE:
@@ -324,19 +333,19 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
                 if n_new >= MAX_WALL_CONTACTS:
                     overflow[e] = 1
                     continue
-                new_f[e, n_new, 0] = delta
-                new_f[e, n_new, 1], new_f[e, n_new, 2], new_f[e, n_new, 3] = nx, ny, nz
-                new_i[e, n_new, 0] = -(w + 1)
-                new_i[e, n_new, 1] = w
+                new_f[t, n_new, 0] = delta
+                new_f[t, n_new, 1], new_f[t, n_new, 2], new_f[t, n_new, 3] = nx, ny, nz
+                new_i[t, n_new, 0] = -(w + 1)
+                new_i[t, n_new, 1] = w
                 n_new += 1
         b = elem_body[e]
         for k in range(n_new):
-            delta = new_f[e, k, 0]
-            nx, ny, nz = new_f[e, k, 1], new_f[e, k, 2], new_f[e, k, 3]
+            delta = new_f[t, k, 0]
+            nx, ny, nz = new_f[t, k, 1], new_f[t, k, 2], new_f[t, k, 3]
             a = r - 0.5 * delta
             cpx, cpy, cpz = cx - a * nx, cy - a * ny, cz - a * nz
-            key = new_i[e, k, 0]
-            w = new_i[e, k, 1]
+            key = new_i[t, k, 0]
+            w = new_i[t, k, 1]
             h0, h1, h2, h3, r0, r1, r2 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
             for s in range(slot_n[e]):
                 if slot_key[e, s] == key and slot_wall[e, s] == w:
@@ -366,26 +375,26 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
                 0.5 * ((w_half[b, 0] + kin[3]) * nx + (w_half[b, 1] + kin[4]) * ny
                        + (w_half[b, 2] + kin[5]) * nz),
                 (h0, h1, h2, h3), (r0, r1, r2), arm, 0.0)
-            new_f[e, k, 15], new_f[e, k, 16], new_f[e, k, 17], new_f[e, k, 18] = h0, h1, h2, h3
-            new_f[e, k, 19], new_f[e, k, 20], new_f[e, k, 21] = r0, r1, r2
-            new_f[e, k, 4], new_f[e, k, 5], new_f[e, k, 6] = cpx, cpy, cpz
-            new_f[e, k, 7], new_f[e, k, 8], new_f[e, k, 9] = fx, fy, fz
-            new_f[e, k, 10], new_f[e, k, 11], new_f[e, k, 12] = mx, my, mz
-            new_f[e, k, 13] = roll_i
-            new_f[e, k, 14] = energy
+            new_f[t, k, 15], new_f[t, k, 16], new_f[t, k, 17], new_f[t, k, 18] = h0, h1, h2, h3
+            new_f[t, k, 19], new_f[t, k, 20], new_f[t, k, 21] = r0, r1, r2
+            new_f[t, k, 4], new_f[t, k, 5], new_f[t, k, 6] = cpx, cpy, cpz
+            new_f[t, k, 7], new_f[t, k, 8], new_f[t, k, 9] = fx, fy, fz
+            new_f[t, k, 10], new_f[t, k, 11], new_f[t, k, 12] = mx, my, mz
+            new_f[t, k, 13] = roll_i
+            new_f[t, k, 14] = energy
         for k in range(n_new):
-            slot_key[e, k] = new_i[e, k, 0]
-            slot_wall[e, k] = new_i[e, k, 1]
-            slot_delta[e, k] = new_f[e, k, 0]
-            slot_hist[e, k, 3] = new_f[e, k, 18]
+            slot_key[e, k] = new_i[t, k, 0]
+            slot_wall[e, k] = new_i[t, k, 1]
+            slot_delta[e, k] = new_f[t, k, 0]
+            slot_hist[e, k, 3] = new_f[t, k, 18]
             for c in range(3):
-                slot_cp[e, k, c] = new_f[e, k, 4 + c]
-                slot_force[e, k, c] = new_f[e, k, 7 + c]
-                slot_torque[e, k, c] = new_f[e, k, 10 + c]
-                slot_hist[e, k, c] = new_f[e, k, 15 + c]
-                slot_rhist[e, k, c] = new_f[e, k, 19 + c]
-            slot_roll[e, k] = new_f[e, k, 13]
-            slot_energy[e, k] = new_f[e, k, 14]
+                slot_cp[e, k, c] = new_f[t, k, 4 + c]
+                slot_force[e, k, c] = new_f[t, k, 7 + c]
+                slot_torque[e, k, c] = new_f[t, k, 10 + c]
+                slot_hist[e, k, c] = new_f[t, k, 15 + c]
+                slot_rhist[e, k, c] = new_f[t, k, 19 + c]
+            slot_roll[e, k] = new_f[t, k, 13]
+            slot_energy[e, k] = new_f[t, k, 14]
         for k in range(n_new, slot_n[e]):
             slot_key[e, k] = EMPTY_KEY
         slot_n[e] = n_new

@@ -161,8 +161,9 @@ class Simulation:
         self.slot_hist, self.slot_rhist = np.zeros((ne, S, 4)), np.zeros((ne, S, 3))
         self.slot_force, self.slot_torque, self.slot_cp = (np.zeros((ne, S, 3)) for _ in range(3))
         self.slot_roll, self.slot_delta, self.slot_energy = (np.zeros((ne, S)) for _ in range(3))
-        self._cand_f, self._cand_i = np.zeros((ne, C, 7)), np.zeros((ne, C, 4), np.int64)
-        self._new_f, self._new_i = np.zeros((ne, S, 22)), np.zeros((ne, S, 2), np.int64)
+        nt = numba.config.NUMBA_NUM_THREADS   # wall_forces scratch: one row per thread
+        self._cand_f, self._cand_i = np.zeros((nt, C, 7)), np.zeros((nt, C, 4), np.int64)
+        self._new_f, self._new_i = np.zeros((nt, S, 22)), np.zeros((nt, S, 2), np.int64)
         self._overflow = np.zeros(ne, np.int64)
         self._wc_n = np.full(ne, -1, np.int64)      # wall candidates (wall_candidates.py)
         self._wc_wall = np.zeros((ne, MAX_WALL_CANDIDATES), np.int64)
