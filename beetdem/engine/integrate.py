@@ -18,30 +18,51 @@ from beetdem.engine.rotation import (cross, free_rotation, quat_mul, quat_normal
 
 
 @kernel
-def _rolling_kick(b, h, quat, angmom, inertia, omega_dir, roll):
-    """EDEM type-A rolling impulse −min(M_r h, J_stop) ω̂ on body b.
+def _rolling_impulse(m_r, h, q0, q1, q2, q3, lx, ly, lz, i1, i2, i3):
+    """EDEM type-A rolling impulse −min(M_r h, J_stop) ω̂ on one body (scalars).
 
     M_r = Σ μr |Fn| R_i over the body's contacts; ω̂ its angular velocity
     direction.  J_stop is the impulse that brings the angular velocity along ω̂
     to zero, so the constant torque can never reverse a spin within a step.
+    Returns (applied, lx, ly, lz, dx, dy, dz): whether an impulse was applied (else
+    nothing changes), the new angular momentum and ω̂.
     """
-    m_r = roll[b]
     if m_r <= 0.0:
-        return
-    q0, q1, q2, q3 = quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3]
-    wx, wy, wz = world_omega(q0, q1, q2, q3, angmom[b, 0], angmom[b, 1], angmom[b, 2],
-                             inertia[b, 0], inertia[b, 1], inertia[b, 2])
+        return False, lx, ly, lz, 0.0, 0.0, 0.0
+    wx, wy, wz = world_omega(q0, q1, q2, q3, lx, ly, lz, i1, i2, i3)
     w = math.sqrt(wx * wx + wy * wy + wz * wz)
     if w <= 0.0:
-        return
+        return False, lx, ly, lz, 0.0, 0.0, 0.0
     dx, dy, dz = wx / w, wy / w, wz / w
-    omega_dir[b, 0], omega_dir[b, 1], omega_dir[b, 2] = dx, dy, dz
-    ix, iy, iz = world_omega(q0, q1, q2, q3, dx, dy, dz, inertia[b, 0], inertia[b, 1], inertia[b, 2])
+    ix, iy, iz = world_omega(q0, q1, q2, q3, dx, dy, dz, i1, i2, i3)
     s = dx * ix + dy * iy + dz * iz  # ω̂ᵀ I⁻¹ ω̂
     j = min(m_r * h, w / s)
-    angmom[b, 0] -= j * dx
-    angmom[b, 1] -= j * dy
-    angmom[b, 2] -= j * dz
+    return True, lx - j * dx, ly - j * dy, lz - j * dz, dx, dy, dz
+
+
+@kernel
+def _rolling_impulse_isotropic(m_r, h, lx, ly, lz):
+    """:func:`_rolling_impulse` for an isotropic body: ω ∥ L, ω̂ᵀI⁻¹ω̂ = 1/I, so the
+    impulse that stops the spin is |L| itself: ΔL = −min(M_r h, |L|) L̂."""
+    if m_r <= 0.0:
+        return False, lx, ly, lz, 0.0, 0.0, 0.0
+    ll = math.sqrt(lx * lx + ly * ly + lz * lz)
+    if ll <= 0.0:
+        return False, lx, ly, lz, 0.0, 0.0, 0.0
+    dx, dy, dz = lx / ll, ly / ll, lz / ll
+    j = min(m_r * h, ll)
+    return True, lx - j * dx, ly - j * dy, lz - j * dz, dx, dy, dz
+
+
+@kernel
+def _rolling_kick(b, h, quat, angmom, inertia, omega_dir, roll):
+    """EDEM type-A rolling impulse on body b (general inertia), see :func:`_rolling_impulse`."""
+    ok, lx, ly, lz, dx, dy, dz = _rolling_impulse(
+        roll[b], h, quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3], angmom[b, 0],
+        angmom[b, 1], angmom[b, 2], inertia[b, 0], inertia[b, 1], inertia[b, 2])
+    if ok:
+        omega_dir[b, 0], omega_dir[b, 1], omega_dir[b, 2] = dx, dy, dz
+        angmom[b, 0], angmom[b, 1], angmom[b, 2] = lx, ly, lz
 
 
 @kernel
@@ -52,21 +73,12 @@ def _is_isotropic(inertia, b):
 
 @kernel
 def _rolling_kick_isotropic(b, h, angmom, inertia, omega_dir, roll):
-    """:func:`_rolling_kick` for an isotropic body: ω ∥ L, ω̂ᵀI⁻¹ω̂ = 1/I, so the impulse
-    that stops the spin is |L| itself: ΔL = −min(M_r h, |L|) L̂."""
-    m_r = roll[b]
-    if m_r <= 0.0:
-        return
-    lx, ly, lz = angmom[b, 0], angmom[b, 1], angmom[b, 2]
-    ll = math.sqrt(lx * lx + ly * ly + lz * lz)
-    if ll <= 0.0:
-        return
-    dx, dy, dz = lx / ll, ly / ll, lz / ll
-    omega_dir[b, 0], omega_dir[b, 1], omega_dir[b, 2] = dx, dy, dz
-    j = min(m_r * h, ll)
-    angmom[b, 0] -= j * dx
-    angmom[b, 1] -= j * dy
-    angmom[b, 2] -= j * dz
+    """:func:`_rolling_kick` for an isotropic body, see :func:`_rolling_impulse_isotropic`."""
+    ok, lx, ly, lz, dx, dy, dz = _rolling_impulse_isotropic(roll[b], h, angmom[b, 0],
+                                                            angmom[b, 1], angmom[b, 2])
+    if ok:
+        omega_dir[b, 0], omega_dir[b, 1], omega_dir[b, 2] = dx, dy, dz
+        angmom[b, 0], angmom[b, 1], angmom[b, 2] = lx, ly, lz
 
 
 @kernel
@@ -95,11 +107,17 @@ def kick_drift(dt, pos, quat, vel, angmom, force, torque, roll, mass, inertia, v
         for c in range(3):
             vel[b, c] += h * force[b, c] * im
             angmom[b, c] += h * torque[b, c]
-        iso = _is_isotropic(inertia, b)
+        iso = i1 == i2 and i2 == i3   # _is_isotropic
         if iso:
-            _rolling_kick_isotropic(b, h, angmom, inertia, omega_dir, roll)
+            ok, lx, ly, lz, dx, dy, dz = _rolling_impulse_isotropic(
+                roll[b], h, angmom[b, 0], angmom[b, 1], angmom[b, 2])
         else:
-            _rolling_kick(b, h, quat, angmom, inertia, omega_dir, roll)
+            ok, lx, ly, lz, dx, dy, dz = _rolling_impulse(
+                roll[b], h, quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3], angmom[b, 0],
+                angmom[b, 1], angmom[b, 2], i1, i2, i3)
+        if ok:
+            omega_dir[b, 0], omega_dir[b, 1], omega_dir[b, 2] = dx, dy, dz
+            angmom[b, 0], angmom[b, 1], angmom[b, 2] = lx, ly, lz
         for c in range(3):
             pos[b, c] += dt * vel[b, c]
             vel_pred[b, c] = vel[b, c] + h * force[b, c] * im
@@ -249,12 +267,22 @@ def kick(dt, vel, angmom, quat, force, torque, roll, mass, inertia, omega, omega
         for c in range(3):
             vel[b, c] += h * force[b, c] * im
             angmom[b, c] += h * torque[b, c]
-        if _is_isotropic(inertia, b):
-            _rolling_kick_isotropic(b, h, angmom, inertia, omega_dir, roll)
+        i1, i2, i3 = inertia[b, 0], inertia[b, 1], inertia[b, 2]
+        iso = i1 == i2 and i2 == i3   # _is_isotropic
+        if iso:
+            ok, lx, ly, lz, dx, dy, dz = _rolling_impulse_isotropic(
+                roll[b], h, angmom[b, 0], angmom[b, 1], angmom[b, 2])
+        else:
+            ok, lx, ly, lz, dx, dy, dz = _rolling_impulse(
+                roll[b], h, quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3], angmom[b, 0],
+                angmom[b, 1], angmom[b, 2], i1, i2, i3)
+        if ok:
+            omega_dir[b, 0], omega_dir[b, 1], omega_dir[b, 2] = dx, dy, dz
+            angmom[b, 0], angmom[b, 1], angmom[b, 2] = lx, ly, lz
+        if iso:
             ii = 1.0 / inertia[b, 0]
             omega[b, 0], omega[b, 1], omega[b, 2] = angmom[b, 0] * ii, angmom[b, 1] * ii, angmom[b, 2] * ii
             continue
-        _rolling_kick(b, h, quat, angmom, inertia, omega_dir, roll)
         wx, wy, wz = world_omega(quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3], angmom[b, 0],
                                  angmom[b, 1], angmom[b, 2], inertia[b, 0], inertia[b, 1], inertia[b, 2])
         omega[b, 0], omega[b, 1], omega[b, 2] = wx, wy, wz
