@@ -53,9 +53,14 @@ def _scan_pairs(elem_pos, elem_radius, elem_body, skin, cell, bucket_start, orde
                 for dz in range(-1, 2):
                     cx, cy, cz = cell[i, 0] + dx, cell[i, 1] + dy, cell[i, 2] + dz
                     b = _bucket(cx, cy, cz, mask)
-                    for s in range(bucket_start[b], bucket_start[b + 1]):
+                    # a bucket lists its elements by ascending index: skip to those > i
+                    s0 = bucket_start[b]
+                    s1 = bucket_start[b + 1]
+                    while s0 < s1 and order[s0] <= i:
+                        s0 += 1
+                    for s in range(s0, s1):
                         j = order[s]
-                        if j <= i or elem_body[j] == elem_body[i]:
+                        if elem_body[j] == elem_body[i]:
                             continue
                         if cell[j, 0] != cx or cell[j, 1] != cy or cell[j, 2] != cz:
                             continue
