@@ -40,6 +40,7 @@ def profile(xyzr: np.ndarray, threads: int, steps: int, settle: int) -> dict:
     from beetdem.engine import integrate as _i
     from beetdem.engine.neighbours import build_pairs
     from beetdem.engine.simulation import Simulation
+    from beetdem.engine.step import _any_epsd
     from beetdem.engine.wall_candidates import build_wall_candidates
     from beetdem.engine.wall_kernels import update_wall_pose
 
@@ -47,6 +48,7 @@ def profile(xyzr: np.ndarray, threads: int, steps: int, settle: int) -> dict:
     sim.advance(1 + settle)
     numba.set_num_threads(threads)
     dt, g, clip, table = sim.dt, sim.gravity, sim.clip_normal, sim.pair_table
+    contact_torques = bool(_any_epsd(table))   # as step.compute_forces passes it
     names = ["kick_drift", "update_wall_pose", "element_positions", "build_pairs",
              "pair_forces", "wall_forces", "reduce_forces", "kick"]
     acc = dict.fromkeys(names, 0.0)
@@ -101,7 +103,7 @@ def profile(xyzr: np.ndarray, threads: int, steps: int, settle: int) -> dict:
         t1 = pc(); acc["wall_forces"] += t1 - t; t = t1  # noqa: E702
         _i.reduce_forces(body_elem_start, pos, mass, g, row_start, col_start, col_pair,
                          p_force, p_torque, p_cp, p_roll, slot_n, slot_force, slot_torque, slot_cp,
-                         slot_roll, force, torque, roll, acc_b)
+                         slot_roll, force, torque, roll, acc_b, contact_torques)
         t1 = pc(); acc["reduce_forces"] += t1 - t; t = t1  # noqa: E702
         _i.kick(dt, vel, angmom, quat, force, torque, roll, mass, inertia, omega, omega_dir)
         t1 = pc(); acc["kick"] += t1 - t  # noqa: E702
