@@ -58,10 +58,10 @@ def test_calibrated_rolling_friction_lies_in_0_08_to_0_14():
     assert_check("calibrated_rolling_friction_in_range")
 
 
-SWEEP_FIT = ("Table 4's 20-seed rows are S-shaped, not quadratic: 975, 902, 870 mm at mu_r = 0.027-0.041, "
-             "a step to 734 and 610 mm at 0.048 and 0.055, then a plateau (622, 587 mm at 0.062, 0.069); "
-             "the quadratic misses the bracketing row 0.055 by 6.7 SE, so 656.3 mm is inverted linearly "
-             "between 0.048 and 0.055 (mu_r = 0.0524), but the step lies below 0.0524; NOTES.md, 'Fit window'")
+SWEEP_FIT = ("the quadratic misses Table 4's bracketing row 0.055 by 6.7 SE, so 656.3 mm is inverted "
+             "linearly between 0.048 (734 mm) and 0.055 (610 mm): mu_r = 0.0524; near the target the response "
+             "is steep (~-20 mm per 0.001, a probe with 40 other seeds: 699, 652, 618 mm at 0.048, 0.050, 0.052) "
+             "and the 20 shared seeds put the 0.048 row 35 mm high; NOTES.md, 'Fit window'")
 
 
 @pytest.mark.xfail(strict=True, reason="known deviation: rolling 614.7 +- 6.7 mm over 150 rolls (6.3 % low; "
