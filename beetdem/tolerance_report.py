@@ -170,8 +170,12 @@ def report_header(regenerated=None) -> str:
     for stem, fid in fids.items():
         by.setdefault(fid or "not stated (single-fidelity tables)", []).append(stem)
     parts = [f"{fid}: {', '.join(stems)}" for fid, stems in sorted(by.items())]
+    from beetdem.calibrate.beet_beet import fidelity_text
+
+    defined = [f"  {fidelity_text(f)}" for f in sorted(set(fids.values())) if f in ("quick", "full")]
     return (f"regenerated tables read from {folder.resolve()}\n"
-            f"fidelity: {'; '.join(parts) if parts else 'no tables'}")
+            f"fidelity: {'; '.join(parts) if parts else 'no tables'}"
+            + ("\n" + "\n".join(defined) if defined else ""))
 
 
 def report_json(rows: list[CheckRow], regenerated=None) -> str:

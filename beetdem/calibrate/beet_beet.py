@@ -74,6 +74,14 @@ SEED_STRIDE = 10_000
 """Pile j of a run uses the run's seed + j·SEED_STRIDE (pile 0 keeps the run's seed)."""
 
 
+def fidelity_text(fidelity: str) -> str:
+    """One line saying what a fidelity means for the beet–beet runs (for reports)."""
+    p = repose_params(fidelity)
+    return (f"{fidelity}: {p.n_beets} beets per pile in a {p.cylinder_radius:.2f} m cylinder, lifted at "
+            f"{p.lift_speed * 1e3:g} mm/s; {PILES_PER_POINT[fidelity]} pile(s) per run of Tables 5 and 7; "
+            f"{VERIFY_RUNS[fidelity]} verification runs")
+
+
 def measured_angles() -> tuple[float, float]:
     """(bench cylinder-lifting 31.41°, field unloading 31.76°) from reference/paper."""
     q = quantities("measured_bench")

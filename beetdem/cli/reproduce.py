@@ -37,9 +37,11 @@ def register(subparsers) -> None:
                               description=__doc__.splitlines()[0])
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--quick", dest="fidelity", action="store_const", const="quick",
-                      help="quick fidelity: 200 beets per pile in a 0.40 m cylinder (default)")
+                      help="quick fidelity: 200 beets per pile in a 0.40 m cylinder, one pile per run, "
+                           "3 verification runs (default)")
     mode.add_argument("--full", dest="fidelity", action="store_const", const="full",
-                      help="full fidelity (250 beets per pile in a 0.45 m cylinder)")
+                      help="full fidelity: 250 beets per pile in a 0.45 m cylinder, each run of Tables 5 "
+                           "and 7 the mean of 3 piles, 6 verification runs")
     p.set_defaults(fidelity="quick")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default reference/regenerated)")
