@@ -55,27 +55,20 @@ def _rolling_impulse_isotropic(m_r, h, lx, ly, lz):
 
 
 @kernel
+def _rolling_impulse_body(iso, m_r, h, q0, q1, q2, q3, lx, ly, lz, i1, i2, i3):
+    """The rolling impulse of one body: the isotropic form when ``iso`` (I1 = I2 = I3),
+    else the general one (both return (applied, lx, ly, lz, dx, dy, dz))."""
+    if iso:
+        return _rolling_impulse_isotropic(m_r, h, lx, ly, lz)
+    return _rolling_impulse(m_r, h, q0, q1, q2, q3, lx, ly, lz, i1, i2, i3)
+
+
+@kernel
 def _rolling_kick(b, h, quat, angmom, inertia, omega_dir, roll):
     """EDEM type-A rolling impulse on body b (general inertia), see :func:`_rolling_impulse`."""
     ok, lx, ly, lz, dx, dy, dz = _rolling_impulse(
         roll[b], h, quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3], angmom[b, 0],
         angmom[b, 1], angmom[b, 2], inertia[b, 0], inertia[b, 1], inertia[b, 2])
-    if ok:
-        omega_dir[b, 0], omega_dir[b, 1], omega_dir[b, 2] = dx, dy, dz
-        angmom[b, 0], angmom[b, 1], angmom[b, 2] = lx, ly, lz
-
-
-@kernel
-def _is_isotropic(inertia, b):
-    """True for a body with I1 = I2 = I3 (every single sphere): ω = L/I in any frame."""
-    return inertia[b, 0] == inertia[b, 1] and inertia[b, 1] == inertia[b, 2]
-
-
-@kernel
-def _rolling_kick_isotropic(b, h, angmom, inertia, omega_dir, roll):
-    """:func:`_rolling_kick` for an isotropic body, see :func:`_rolling_impulse_isotropic`."""
-    ok, lx, ly, lz, dx, dy, dz = _rolling_impulse_isotropic(roll[b], h, angmom[b, 0],
-                                                            angmom[b, 1], angmom[b, 2])
     if ok:
         omega_dir[b, 0], omega_dir[b, 1], omega_dir[b, 2] = dx, dy, dz
         angmom[b, 0], angmom[b, 1], angmom[b, 2] = lx, ly, lz
@@ -107,14 +100,10 @@ def kick_drift(dt, pos, quat, vel, angmom, force, torque, roll, mass, inertia, v
         for c in range(3):
             vel[b, c] += h * force[b, c] * im
             angmom[b, c] += h * torque[b, c]
-        iso = i1 == i2 and i2 == i3   # _is_isotropic
-        if iso:
-            ok, lx, ly, lz, dx, dy, dz = _rolling_impulse_isotropic(
-                roll[b], h, angmom[b, 0], angmom[b, 1], angmom[b, 2])
-        else:
-            ok, lx, ly, lz, dx, dy, dz = _rolling_impulse(
-                roll[b], h, quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3], angmom[b, 0],
-                angmom[b, 1], angmom[b, 2], i1, i2, i3)
+        iso = i1 == i2 and i2 == i3   # isotropic (every single sphere): ω = L/I in any frame
+        ok, lx, ly, lz, dx, dy, dz = _rolling_impulse_body(
+            iso, roll[b], h, quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3], angmom[b, 0],
+            angmom[b, 1], angmom[b, 2], i1, i2, i3)
         if ok:
             omega_dir[b, 0], omega_dir[b, 1], omega_dir[b, 2] = dx, dy, dz
             angmom[b, 0], angmom[b, 1], angmom[b, 2] = lx, ly, lz
@@ -268,14 +257,10 @@ def kick(dt, vel, angmom, quat, force, torque, roll, mass, inertia, omega, omega
             vel[b, c] += h * force[b, c] * im
             angmom[b, c] += h * torque[b, c]
         i1, i2, i3 = inertia[b, 0], inertia[b, 1], inertia[b, 2]
-        iso = i1 == i2 and i2 == i3   # _is_isotropic
-        if iso:
-            ok, lx, ly, lz, dx, dy, dz = _rolling_impulse_isotropic(
-                roll[b], h, angmom[b, 0], angmom[b, 1], angmom[b, 2])
-        else:
-            ok, lx, ly, lz, dx, dy, dz = _rolling_impulse(
-                roll[b], h, quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3], angmom[b, 0],
-                angmom[b, 1], angmom[b, 2], i1, i2, i3)
+        iso = i1 == i2 and i2 == i3   # isotropic (every single sphere): ω = L/I in any frame
+        ok, lx, ly, lz, dx, dy, dz = _rolling_impulse_body(
+            iso, roll[b], h, quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3], angmom[b, 0],
+            angmom[b, 1], angmom[b, 2], i1, i2, i3)
         if ok:
             omega_dir[b, 0], omega_dir[b, 1], omega_dir[b, 2] = dx, dy, dz
             angmom[b, 0], angmom[b, 1], angmom[b, 2] = lx, ly, lz
