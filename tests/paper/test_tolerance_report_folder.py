@@ -80,3 +80,18 @@ def test_the_tolerance_report_command_reads_the_folder_given_by_regenerated(fold
     assert row["regenerated"] == pytest.approx(33.84) and row["status"] == "fail"
     assert main(["tolerance-report", "--regenerated", str(folder)]) == 0
     assert str(folder) in capsys.readouterr().out
+
+
+def test_the_header_says_what_the_fidelity_of_the_tables_means(folder):
+    """Each fidelity named in the sidecars is spelled out: beets, cylinder, lift speed,
+    piles per run and verification runs (beetdem/calibrate/beet_beet.py)."""
+    from beetdem.calibrate import beet_beet as bb
+    from beetdem.experiments.repose import repose_params
+
+    header = report_header(folder)
+    for fid in set(regenerated_fidelity(folder).values()) & {"quick", "full"}:
+        p = repose_params(fid)
+        line = next(ln for ln in header.splitlines() if ln.strip().startswith(f"{fid}: {p.n_beets} beets"))
+        assert f"{bb.PILES_PER_POINT[fid]} pile(s) per run" in line
+        assert f"{bb.VERIFY_RUNS[fid]} verification runs" in line
+        assert f"{p.cylinder_radius:.2f} m cylinder" in line
