@@ -143,7 +143,9 @@ def test_elastic_impact_rebound_speed_converges_at_second_order_in_the_time_step
     "scheme then has a rebound error O(dt^(1+1/4)) (observed order 1.1-1.55 for e = 0.1, 0.508, 0.9). "
     "A separately written velocity Verlet (explicit predictor as in the engine, or implicit in the "
     "dashpot velocity) reproduces the engine's rebound to 1e-15. Away from delta = 0 the damped "
-    "scheme is second order (test below); the elastic impact converges at order 2.5."))
+    "scheme is second order (test below); the elastic impact converges at order 2.5. LIGGGHTS 3.8 with "
+    "the same law, same impact and same 16-phase envelope (bench/impact_order.py, 2026-12-13): damped "
+    "orders 1.07, 1.07 (beetdem 1.55, 1.22); elastic 2.63, 2.56, its errors equal to beetdem's."))
 def test_damped_impact_rebound_speed_converges_at_second_order_in_the_time_step():
     """e = 0.508 (the paper's beet-steel value, Section 3.1) at dt = t_c/10, t_c/20, t_c/40."""
     envelope = _rebound_error_envelope(0.508, (10, 20, 40))
