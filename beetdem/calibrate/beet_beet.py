@@ -365,11 +365,6 @@ class BeetBeetResult:
     beet_steel: Interaction
 
 
-def _verify(base, x, seed0, run, label, n_runs=3):
-    plist = [_param(base, x, seed0 + k + 1) for k in range(n_runs)]
-    return plist, run(plist, label)
-
-
 def calibrate_beet_beet(fidelity: str = "quick", jobs: int | None = None, store=None,
                         progress: bool = True, beet_steel: Interaction = BEET_STEEL) -> BeetBeetResult:
     """The whole section 3.4 pipeline (module docstring); ``store`` a folder for the
@@ -398,25 +393,26 @@ def calibrate_beet_beet(fidelity: str = "quick", jobs: int | None = None, store=
     bounds = np.column_stack([levels.natural(np.full(3, -a)), levels.natural(np.full(3, a))])
     best = constrained_minima(surf_y, levels, bounds)[0]
     x_opt = np.round(best.natural, 3)
-    p_opt, r_opt = _verify(base, x_opt, SEEDS["optimum"], run, "Eq. 10 verification", n_verify)
     iso_pts, z_rec = iso_response(surf_t, measured)
     iso_set = pd.DataFrame(levels.natural(iso_pts) if len(iso_pts) else np.zeros((0, 3)), columns=list(FACTORS))
-    rows = [_opt_rows("eq10_optimum", x_opt, levels.coded(x_opt), surf_y, surf_t, p_opt, r_opt)]
-    summaries = [_summary("repose_optimum_cylinder_lift", x_opt, r_opt, measured)]
-    if z_rec is not None:
-        x_rec = np.round(levels.natural(z_rec), 3)
-        p_rec, r_rec = _verify(base, x_rec, SEEDS["recommended"], run, "iso-response verification",
-                               n_verify)
-        rows.append(_opt_rows("iso_recommended", x_rec, levels.coded(x_rec), surf_y, surf_t, p_rec, r_rec))
-        summaries.append(_summary("repose_iso_recommended_cylinder_lift", x_rec, r_rec, measured))
+    sets = [("eq10_optimum", "repose_optimum_cylinder_lift", "repose_unloading", x_opt, SEEDS["optimum"])]
+    if z_rec is not None:   # the set beetdem recommends, through the same checks
+        sets.append(("iso_recommended", "repose_iso_recommended_cylinder_lift",
+                     "repose_unloading_iso_recommended", np.round(levels.natural(z_rec), 3),
+                     SEEDS["recommended"]))
+    # one call per run function, so that both sets' runs share the workers
+    p_ver = [[_param(base, x, s0 + k + 1) for k in range(n_verify)] for _, _, _, x, s0 in sets]
+    r_ver = run([q for ps in p_ver for q in ps], "verification runs")
     ubase = unloading_params(fidelity, beet_steel=beet_steel)
-    u_params = [_unload_param(ubase, x_opt, SEEDS["unloading"] + k + 1) for k in range(3)]
-    r_unl = run(u_params, "unloading validation", fn=unloading_run)
-    summaries.append(_summary("repose_unloading", x_opt, r_unl, measured_field))
-    if z_rec is not None:  # the set beetdem recommends, through the same independent check
-        u_rec = [_unload_param(ubase, x_rec, SEEDS["unloading"] + k + 1) for k in range(3)]
-        r_urec = run(u_rec, "unloading validation (recommended set)", fn=unloading_run)
-        summaries.append(_summary("repose_unloading_iso_recommended", x_rec, r_urec, measured_field))
+    u_par = [[_unload_param(ubase, x, SEEDS["unloading"] + k + 1) for k in range(3)] for *_, x, _ in sets]
+    r_unl = run([q for ps in u_par for q in ps], "unloading validation", fn=unloading_run)
+    rows, summaries, unload = [], [], []
+    for i, (name, lift_name, unload_name, x, _) in enumerate(sets):
+        rv = r_ver[i * n_verify:(i + 1) * n_verify]
+        rows.append(_opt_rows(name, x, levels.coded(x), surf_y, surf_t, p_ver[i], rv))
+        summaries.append(_summary(lift_name, x, rv, measured))
+        unload.append(_summary(unload_name, x, r_unl[3 * i:3 * (i + 1)], measured_field))
+    summaries += unload
     optimum = pd.concat(rows, ignore_index=True)
     validation = pd.DataFrame(summaries)
     for frame in (table5, table6, table7, table8, eq9, optimum, validation, iso_set):
