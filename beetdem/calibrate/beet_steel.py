@@ -66,6 +66,10 @@ __all__ = ["SWEEPS", "SweepSpec", "SweepTable", "BeetSteelCalibration", "run_swe
 MAX_EXTENSION = 8
 REPLICATES = 5
 SHAPE_SWEEP_REPLICATES = 20   # Tables 2 and 4: see the module docstring, item 1
+BRACKET_REPLICATES = 100
+"""Tables 2 and 4: the two rows that bracket the target are re-run with this many seeds
+before the fit (NOTES.md, "Fit window", rule v): near the target the rolling response is
+steep, and 20 seeds per row leave a standard error larger than the 2 % claim allows."""
 VALIDATION_SEED = 1000
 
 
@@ -113,19 +117,20 @@ class SweepSpec:
     x_column: str
     y_column: str
     replicates: int = REPLICATES
+    bracket_replicates: int = 0   # > replicates: the rows bracketing the target are re-run with this many
 
 
 SWEEPS = {
     "table2": SweepSpec("table2", "eq6", "restitution", (0.41, 0.45, 0.49, 0.53, 0.56),
                         "rebound_height", 1e3, "mm", "restitution_x1", "rebound_height_y1_mm",
-                        SHAPE_SWEEP_REPLICATES),
+                        SHAPE_SWEEP_REPLICATES, BRACKET_REPLICATES),
     "table3": SweepSpec("table3", "eq7", "static_friction",
                         (0.55, 0.62, 0.69, 0.76, 0.83, 0.90, 0.95), "sliding_angle_deg", 1.0,
                         "deg", "static_friction_x2", "inclination_angle_y2_deg"),
     "table4": SweepSpec("table4", "eq8", "rolling_friction",
                         (0.090, 0.097, 0.103, 0.110, 0.117, 0.123, 0.130), "rolling_distance",
                         1e3, "mm", "rolling_friction_x3", "rolling_distance_y3_mm",
-                        SHAPE_SWEEP_REPLICATES),
+                        SHAPE_SWEEP_REPLICATES, BRACKET_REPLICATES),
 }
 
 _EXPERIMENT = {"table2": (drop.run_drop, drop.DropParams()),
@@ -160,16 +165,19 @@ def _params_for(spec: SweepSpec, x: float, seeds) -> list:
     return [replace(base, **{spec.parameter: float(x)}, seed=int(s)) for s in seeds]
 
 
-def run_sweep(spec: SweepSpec, xs, jobs=None, store=None, progress=True) -> list[SweepRow]:
-    """Run ``spec.replicates`` replicates at each x; per-x means and sample std (reported units)."""
+def run_sweep(spec: SweepSpec, xs, jobs=None, store=None, progress=True,
+              replicates: int | None = None) -> list[SweepRow]:
+    """Run ``replicates`` (default ``spec.replicates``) replicates, seeds 0…, at each x;
+    per-x means and sample std (reported units)."""
     fn = _EXPERIMENT[spec.name][0]
+    n = int(replicates or spec.replicates)
     xs = [float(x) for x in xs]
-    params = [q for x in xs for q in _params_for(spec, x, range(spec.replicates))]
+    params = [q for x in xs for q in _params_for(spec, x, range(n))]
     results = run_many(fn, params, jobs=jobs, store=store, progress=progress, label=spec.name)
     rows = []
     for k, x in enumerate(xs):
         vals = np.array([getattr(r, spec.response) * spec.unit_scale
-                         for r in results[k * spec.replicates:(k + 1) * spec.replicates]])
+                         for r in results[k * n:(k + 1) * n]])
         source = "paper design" if any(math.isclose(x, d) for d in spec.design) else "extension"
         rows.append(SweepRow(x, float(vals.mean()), float(vals.std(ddof=1)) if len(vals) > 1 else 0.0,
                              tuple(float(v) for v in vals), source))
@@ -205,6 +213,7 @@ def sweep_and_fit(spec: SweepSpec, target: float, jobs=None, store=None,
                 f"to x = {', '.join(f'{x:g}' for x in ext)}")
     if note:
         rows, note = _centre_window(spec, rows, target, jobs, store, progress, note)
+    rows, note = _densify_bracket(spec, rows, target, jobs, store, progress, note)
     window = fit_window(rows, target, len(spec.design))
     curve = fit_quadratic([r.x for r in window], [r.mean for r in window])
     calibrated, inverse = curve.inverse(target), "quadratic"
@@ -219,6 +228,27 @@ def sweep_and_fit(spec: SweepSpec, target: float, jobs=None, store=None,
                  f"(> {LACK_OF_FIT_SE:g}), so the target is inverted by linear interpolation "
                  f"between x = {lo.x:g} and {hi.x:g}")
     return SweepTable(spec, tuple(rows), curve, target, float(calibrated), note.removeprefix("; "), inverse)
+
+
+def _densify_bracket(spec: SweepSpec, rows, target, jobs, store, progress, note):
+    """Re-run the two rows that bracket the target with ``spec.bracket_replicates`` seeds
+    (0…, so the first ``spec.replicates`` are the same runs); repeated if the denser means
+    bracket the target elsewhere (rule v)."""
+    if spec.bracket_replicates <= spec.replicates:
+        return rows, note
+    dense = []
+    for _ in range(3):
+        pair = bracketing_rows(rows, target)
+        todo = [r.x for r in (pair or ()) if len(r.values) < spec.bracket_replicates]
+        if not todo:
+            break
+        new = {r.x: r for r in run_sweep(spec, todo, jobs, store, progress, spec.bracket_replicates)}
+        rows = [new.get(r.x, r) for r in rows]
+        dense += todo
+    if dense:
+        note += (f"; rows x = {', '.join(f'{x:g}' for x in dense)} (bracketing the target) re-run with "
+                 f"{spec.bracket_replicates} seeds")
+    return rows, note.removeprefix("; ")
 
 
 def _centre_window(spec: SweepSpec, rows, target, jobs, store, progress, note):

@@ -57,8 +57,8 @@ def test_extension_continues_until_the_window_is_centred(monkeypatch):
     crossing, and the 7-row window has the target between its middle rows."""
     import beetdem.calibrate.beet_steel as bs
 
-    def fake_sweep(spec, xs, jobs=None, store=None, progress=True):
-        return [SweepRow(x, 1000.0 - 5000.0 * x, 0.0, (1000.0 - 5000.0 * x,),
+    def fake_sweep(spec, xs, jobs=None, store=None, progress=True, replicates=None):
+        return [SweepRow(x, 1000.0 - 5000.0 * x, 0.0, (1000.0 - 5000.0 * x,) * (replicates or 20),
                          "paper design" if x in spec.design else "extension") for x in xs]
 
     monkeypatch.setattr(bs, "run_sweep", fake_sweep)
@@ -99,11 +99,34 @@ def test_the_lack_of_fit_fallback_interpolates_between_the_bracketing_rows(monke
 
     means = {0.09: 560.0, 0.097: 555.0, 0.103: 550.0, 0.11: 380.0, 0.117: 300.0, 0.123: 295.0, 0.13: 290.0}
 
-    def fake_sweep(spec, xs, jobs=None, store=None, progress=True):
-        return [SweepRow(x, means[round(x, 3)], 10.0, (means[round(x, 3)],) * 20, "paper design") for x in xs]
+    def fake_sweep(spec, xs, jobs=None, store=None, progress=True, replicates=None):
+        return [SweepRow(x, means[round(x, 3)], 10.0, (means[round(x, 3)],) * (replicates or 20), "paper design")
+                for x in xs]
 
     monkeypatch.setattr(bs, "run_sweep", fake_sweep)
     table = bs.sweep_and_fit(SWEEPS["table4"], 450.0, progress=False)
     assert table.inverse == "linear between bracketing rows"
     assert table.calibrated == pytest.approx(0.103 + (450.0 - 550.0) / (380.0 - 550.0) * 0.007)
     assert "linear interpolation" in table.extended
+
+
+def test_the_rows_bracketing_the_target_are_rerun_with_more_seeds(monkeypatch):
+    """Rule (v): Tables 2 and 4 re-run the two rows whose means bracket the target with
+    BRACKET_REPLICATES seeds before the fit; every other row keeps its 20; Table 3 none."""
+    import beetdem.calibrate.beet_steel as bs
+
+    calls = []
+
+    def fake_sweep(spec, xs, jobs=None, store=None, progress=True, replicates=None):
+        calls.append((tuple(xs), replicates))
+        n = replicates or spec.replicates
+        return [SweepRow(x, 1000.0 - 5000.0 * x, 1.0, (1000.0 - 5000.0 * x,) * n, "paper design") for x in xs]
+
+    monkeypatch.setattr(bs, "run_sweep", fake_sweep)
+    spec = SWEEPS["table4"]
+    assert spec.bracket_replicates == bs.BRACKET_REPLICATES == 100 and SWEEPS["table3"].bracket_replicates == 0
+    table = bs.sweep_and_fit(spec, 1000.0 - 5000.0 * 0.1065, progress=False)   # between 0.103 and 0.110
+    n_by_x = {round(r.x, 3): len(r.values) for r in table.rows}
+    assert n_by_x.pop(0.103) == 100 and n_by_x.pop(0.11) == 100
+    assert set(n_by_x.values()) == {20}
+    assert calls[-1] == ((0.103, 0.11), 100) and "re-run with 100 seeds" in table.extended
