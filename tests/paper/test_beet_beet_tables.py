@@ -84,15 +84,15 @@ def test_table8_is_the_anova_of_eq9_fitted_to_table7(t7):
     assert t8.loc["Total", "sum_of_squares"] == pytest.approx(np.sum((surf.response - surf.response.mean()) ** 2), rel=1e-3)
 
 
-KNOWN_FAILURES = {   # full fidelity (250 beets, 0.45 m, 50 mm/s, 3 piles per run), regenerated 06:45-07:54 UTC
-    "table8_model_significant": "full fidelity, 3 piles per run: Model F = 0.795, p = 0.628 - over the CCD box "
-                                "(levels c/d/e) the factors move the angle less than the packing noise of a "
-                                "3-pile mean (piles of one point spread up to 7 deg); NOTES.md",
-    "repose_optimum_reproduces_measured": "full fidelity: 30.97 deg +- 3.02 over 6 runs (1.41 %) at the Eq. 10 "
-                                          "optimum (0.634, 0.666, 0.097); the first three alone give 0.37 %",
+KNOWN_FAILURES = {   # full fidelity (250 beets, 0.45 m, 50 mm/s, 3 piles per run), regenerated 08:25-09:01 UTC
+    "table8_model_significant": "full fidelity, 3 piles per run: Model F = 1.53, p = 0.235 - over the CCD box "
+                                "(levels d/e/f) the factors move the angle less than the packing noise of a "
+                                "3-pile mean (one pile spreads ~2.3 deg); NOTES.md",
+    "repose_iso_recommended_reproduces_measured": "full fidelity: 30.56 deg +- 1.18 over 6 runs (2.69 %) at the "
+                                                  "recommended point (0.600, 0.800, 0.090)",
     "unloading_validation": "no valid unloading design: the released beets roll off into a ~3-diameter mound "
-                            "and a one-beet apron (12.85 deg, 59.5 %; NOTES.md, test_unloading_study.py)",
-    "unloading_validation_recommended": "no valid unloading design (12.66 deg, 60.2 %, at the recommended set)",
+                            "and a one-beet apron (12.68 deg, 60.1 %; NOTES.md, test_unloading_study.py)",
+    "unloading_validation_recommended": "no valid unloading design (10.83 deg, 65.9 %, at the recommended set)",
 }
 
 
@@ -144,3 +144,13 @@ def test_a_committed_verification_run_is_reproduced_by_the_current_code():
                        run.restitution, run.static_friction, run.rolling_friction, seed=int(run.seed))
     assert run_repose(p).angle_deg == pytest.approx(run.simulated_angle_deg, abs=2e-3)
 
+
+
+def test_the_beet_beet_tables_were_made_with_the_committed_beet_steel_calibration():
+    """The chain of the paper: beet–beet runs take beetdem's calibrated beet–steel values
+    (reference/regenerated/calibrated_beet_steel.csv) as their fixed input."""
+    cal = load_table("regenerated", "calibrated_beet_steel").iloc[0]
+    for name in ("table5", "table7", "beet_beet_optimum", "beet_beet_validation"):
+        used = _meta(name)["beet_steel"]
+        for key in ("restitution", "static_friction", "rolling_friction"):
+            assert used[key] == pytest.approx(float(cal[key]), rel=1e-12), (name, key)
