@@ -35,11 +35,18 @@ many standard errors of that mean does not describe the response there (NOTES.md
 window", rule iv)."""
 
 
+def _first_bracket(rows, target: float):
+    """Index of the lower-x row of the first adjacent pair (rows sorted by x) whose means
+    bracket ``target``, or None."""
+    return next((i for i, (a, b) in enumerate(zip(rows, rows[1:]))
+                 if min(a.mean, b.mean) <= target <= max(a.mean, b.mean)), None)
+
+
 def bracketing_rows(rows, target: float):
     """The first adjacent pair of rows (sorted by x) whose means bracket ``target``, or None."""
     rows = sorted(rows, key=lambda r: r.x)
-    return next(((a, b) for a, b in zip(rows, rows[1:])
-                 if min(a.mean, b.mean) <= target <= max(a.mean, b.mean)), None)
+    k = _first_bracket(rows, target)
+    return None if k is None else (rows[k], rows[k + 1])
 
 
 def lack_of_fit_at_bracket(rows, curve, target: float):
@@ -62,10 +69,8 @@ def interpolate_between(lo: SweepRow, hi: SweepRow, target: float) -> float:
 def _crossing_index(rows, target: float) -> int:
     """Index of the lower-x row of the first adjacent pair whose means bracket ``target``
     (rows sorted by x); else the row nearest to it."""
-    means = np.array([r.mean for r in rows])
-    return next((i for i in range(len(rows) - 1)
-                 if min(means[i], means[i + 1]) <= target <= max(means[i], means[i + 1])),
-                int(np.argmin(np.abs(means - target))))
+    k = _first_bracket(rows, target)
+    return k if k is not None else int(np.argmin(np.abs(np.array([r.mean for r in rows]) - target)))
 
 
 def window_shortfall(rows, target: float, size: int) -> tuple[int, int]:
