@@ -30,7 +30,9 @@
    misses a row that brackets the target by more than :data:`LACK_OF_FIT_SE`
    standard errors, it does not describe the response there and the target is
    inverted by linear interpolation between the bracketing rows instead
-   (:func:`lack_of_fit_at_bracket`; Table 4's rows are S-shaped).
+   (:func:`lack_of_fit_at_bracket`; Table 4's rows are S-shaped), after the interval
+   between them has been refined to quarter steps (:func:`_refine_bracket`, rule vi;
+   the response is convex there).
 4. **Validation** at the calibrated value, every other setting as in its
    sweep: drop at H0 = 400, 450, 500 mm, sliding, rolling, each with
    :class:`ValidationRuns` independent replicates (seeds 1000, 1001, …; default
@@ -70,6 +72,10 @@ BRACKET_REPLICATES = 100
 """Tables 2 and 4: the two rows that bracket the target are re-run with this many seeds
 before the fit (NOTES.md, "Fit window", rule v): near the target the rolling response is
 steep, and 20 seeds per row leave a standard error larger than the 2 % claim allows."""
+REFINE_DIVISIONS = 4
+"""A linearly inverted table (rule iv) has the interval between its bracketing rows cut into
+this many equal steps before the inverse (NOTES.md, "Fit window", rule vi): the response is
+convex there and a chord's error falls with the square of its length."""
 VALIDATION_SEED = 1000
 
 
@@ -157,7 +163,7 @@ class SweepTable:
     target: float
     calibrated: float
     extended: str  # "" or a sentence saying how the design was extended
-    inverse: str = "quadratic"  # "quadratic" | "linear between bracketing rows" (lack_of_fit_at_bracket)
+    inverse: str = "quadratic"  # "quadratic" | "linear between refined rows" (rules iv, vi)
 
 
 def _params_for(spec: SweepSpec, x: float, seeds) -> list:
@@ -223,10 +229,11 @@ def sweep_and_fit(spec: SweepSpec, target: float, jobs=None, store=None,
     miss = lack_of_fit_at_bracket(rows, curve, target)
     if miss is not None:
         (lo, hi), z = miss
-        calibrated, inverse = interpolate_between(lo, hi, target), "linear between bracketing rows"
         note += (f"; the quadratic misses the bracketing rows by {z:.1f} standard errors "
                  f"(> {LACK_OF_FIT_SE:g}), so the target is inverted by linear interpolation "
                  f"between x = {lo.x:g} and {hi.x:g}")
+        rows, (lo, hi), note = _refine_bracket(spec, rows, lo, hi, target, jobs, store, progress, note)
+        calibrated, inverse = interpolate_between(lo, hi, target), "linear between refined rows"
     return SweepTable(spec, tuple(rows), curve, target, float(calibrated), note.removeprefix("; "), inverse)
 
 
@@ -249,6 +256,22 @@ def _densify_bracket(spec: SweepSpec, rows, target, jobs, store, progress, note)
         note += (f"; rows x = {', '.join(f'{x:g}' for x in dense)} (bracketing the target) re-run with "
                  f"{spec.bracket_replicates} seeds")
     return rows, note.removeprefix("; ")
+
+
+def _refine_bracket(spec: SweepSpec, rows, lo: SweepRow, hi: SweepRow, target, jobs, store,
+                    progress, note):
+    """Rule (vi): run the :data:`REFINE_DIVISIONS` − 1 interior points of the interval between
+    the bracketing rows ``lo`` and ``hi`` with the bracketing rows' seed count (seeds 0…) and
+    return (all rows, the adjacent pair of the refined interval whose means first bracket the
+    target, note).  The new rows have source ``refinement``: they are kept out of the fit
+    window and the comparison with the paper, so the quadratic above is unchanged."""
+    n = max(spec.replicates, spec.bracket_replicates)
+    xs = [round(lo.x + k * (hi.x - lo.x) / REFINE_DIVISIONS, 9) for k in range(1, REFINE_DIVISIONS)]
+    new = [replace(r, source="refinement") for r in run_sweep(spec, xs, jobs, store, progress, n)]
+    pair = bracketing_rows([lo, *new, hi], target)
+    note += (f"; the interval refined at x = {', '.join(f'{x:g}' for x in xs)} with {n} seeds each "
+             f"(rule vi), and the target interpolated between x = {pair[0].x:g} and {pair[1].x:g}")
+    return sorted([*rows, *new], key=lambda r: r.x), pair, note
 
 
 def _centre_window(spec: SweepSpec, rows, target, jobs, store, progress, note):

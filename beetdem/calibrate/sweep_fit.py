@@ -26,7 +26,7 @@ class SweepRow:
     mean: float
     std: float
     values: tuple
-    source: str  # "paper design" | "extension"
+    source: str  # "paper design" | "extension" | "refinement" (rule vi)
 
 
 LACK_OF_FIT_SE = 3.0

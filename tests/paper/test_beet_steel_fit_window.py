@@ -94,20 +94,70 @@ def test_a_quadratic_that_misses_a_bracketing_row_by_more_than_3_se_is_not_inver
     assert lack_of_fit_at_bracket(_spread_rows(xs, smooth), fit_quadratic(xs, smooth), 900.0) is None
 
 
-def test_the_lack_of_fit_fallback_interpolates_between_the_bracketing_rows(monkeypatch):
+def _step_response(x):
+    """A rolling-distance-like response with a steep, convex drop between 0.103 and 0.110."""
+    if x <= 0.103:
+        return 560.0 - 1000.0 * (x - 0.09)
+    if x >= 0.110:
+        return 380.0 - 1000.0 * (x - 0.11)
+    u = (x - 0.103) / 0.007
+    return 547.0 - 167.0 * (1.0 - (1.0 - u) ** 2)   # convex: the chord overshoots the crossing
+
+
+def _fake_sweep(calls):
+    def fake_sweep(spec, xs, jobs=None, store=None, progress=True, replicates=None):
+        calls.append((tuple(xs), replicates))
+        n = replicates or spec.replicates
+        return [SweepRow(x, _step_response(x), 10.0, (_step_response(x),) * n,
+                         "paper design" if x in spec.design else "extension") for x in xs]
+    return fake_sweep
+
+
+def test_the_lack_of_fit_fallback_interpolates_between_refined_quarter_step_rows(monkeypatch):
+    """Rules (iv) and (vi): the quadratic misses the bracketing rows, so the interval between
+    them (0.103 … 0.110) is run at its three quarter points with the bracketing rows' 100 seeds
+    and the target is interpolated between the refined neighbours that bracket it."""
     import beetdem.calibrate.beet_steel as bs
 
-    means = {0.09: 560.0, 0.097: 555.0, 0.103: 550.0, 0.11: 380.0, 0.117: 300.0, 0.123: 295.0, 0.13: 290.0}
-
-    def fake_sweep(spec, xs, jobs=None, store=None, progress=True, replicates=None):
-        return [SweepRow(x, means[round(x, 3)], 10.0, (means[round(x, 3)],) * (replicates or 20), "paper design")
-                for x in xs]
-
-    monkeypatch.setattr(bs, "run_sweep", fake_sweep)
+    calls = []
+    monkeypatch.setattr(bs, "run_sweep", _fake_sweep(calls))
     table = bs.sweep_and_fit(SWEEPS["table4"], 450.0, progress=False)
-    assert table.inverse == "linear between bracketing rows"
-    assert table.calibrated == pytest.approx(0.103 + (450.0 - 550.0) / (380.0 - 550.0) * 0.007)
-    assert "linear interpolation" in table.extended
+    quarter = (0.10475, 0.1065, 0.10825)
+    assert calls[-1][0] == pytest.approx(quarter) and calls[-1][1] == bs.BRACKET_REPLICATES
+    refined = sorted(r.x for r in table.rows if r.source == "refinement")
+    assert refined == pytest.approx(quarter)
+    assert table.inverse == "linear between refined rows"
+    lo, hi = 0.10475, 0.1065        # 450 mm lies between these two refined points
+    ylo, yhi = _step_response(lo), _step_response(hi)
+    assert ylo >= 450.0 >= yhi
+    assert table.calibrated == pytest.approx(lo + (450.0 - ylo) / (yhi - ylo) * (hi - lo))
+    assert "rule vi" in table.extended and "linear interpolation" in table.extended
+
+
+def test_the_refined_rows_leave_the_quadratic_and_the_paper_comparison_alone(monkeypatch):
+    import beetdem.calibrate.beet_steel as bs
+
+    monkeypatch.setattr(bs, "run_sweep", _fake_sweep([]))
+    table = bs.sweep_and_fit(SWEEPS["table4"], 450.0, progress=False)
+    coarse = [r for r in table.rows if r.source != "refinement"]
+    curve = bs.fit_quadratic([r.x for r in coarse], [r.mean for r in coarse])
+    assert (table.curve.a, table.curve.b, table.curve.c) == pytest.approx((curve.a, curve.b, curve.c))
+    frame = bs.table_frame(table)
+    assert list(frame[frame.source == "paper design"].rolling_friction_x3) == pytest.approx(
+        list(SWEEPS["table4"].design))
+
+
+def test_a_refined_sliding_table_keeps_its_five_seeds(monkeypatch):
+    import beetdem.calibrate.beet_steel as bs
+
+    calls = []
+    monkeypatch.setattr(bs, "run_sweep", _fake_sweep(calls))
+    spec = SWEEPS["table3"]
+    lo = SweepRow(0.69, 34.0, 0.01, (34.0,) * 5, "paper design")
+    hi = SweepRow(0.76, 37.5, 0.01, (37.5,) * 5, "paper design")
+    rows, pair, _ = bs._refine_bracket(spec, [lo, hi], lo, hi, 37.14, None, None, False, "")
+    assert calls == [((0.7075, 0.725, 0.7425), 5)]
+    assert len(rows) == 5 and pair[0].x < pair[1].x
 
 
 def test_the_rows_bracketing_the_target_are_rerun_with_more_seeds(monkeypatch):
