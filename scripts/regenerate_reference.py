@@ -118,7 +118,7 @@ def stage_beet_beet(args, outdir: Path) -> list[Path]:
     import pandas as pd
 
     from beetdem.calibrate.beet_beet import calibrate_beet_beet
-    from beetdem.calibrate.beet_beet_tables import format_summary, write_tables
+    from beetdem.calibrate.beet_beet_tables import format_summary, write_power_table, write_tables
     from beetdem.materials import BEET_STEEL, Interaction
 
     fidelity = getattr(args, "fidelity", None) or "full"
@@ -132,8 +132,9 @@ def stage_beet_beet(args, outdir: Path) -> list[Path]:
     store = Path(args.store) / "beet-beet" if args.store else None
     result = calibrate_beet_beet(fidelity, jobs=args.jobs, store=store, progress=True, beet_steel=steel)
     print(format_summary(result), file=sys.stderr)
-    return write_tables(result, outdir, generator=f"scripts/regenerate_reference.py --stage beet-beet "
-                        f"--fidelity {fidelity}", settings={"jobs": args.jobs, "beet_steel_source": source})
+    written = write_tables(result, outdir, generator=f"scripts/regenerate_reference.py --stage beet-beet "
+                           f"--fidelity {fidelity}", settings={"jobs": args.jobs, "beet_steel_source": source})
+    return written + write_power_table(outdir)
 
 
 def stage_report(args, outdir: Path) -> list[Path]:

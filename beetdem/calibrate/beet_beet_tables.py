@@ -13,6 +13,9 @@ beet_beet_eq9.csv        coefficients of the Y model and of the angle model, R²
 beet_beet_optimum.csv    verification runs at the Eq. 10 optimum and the recommended iso-response point
 beet_beet_validation.csv mean, std and Eq. 5 error of the verification and unloading runs
 beet_beet_iso_set.csv    grid points of the ±α cube where the angle model predicts 31.41°
+beet_beet_power.csv      derived from table7.csv (:func:`write_power_table`): power of the
+                         model F test (p < 0.01) with the piles per run used, and the piles
+                         per run an 80 % power would need (:mod:`beetdem.stats.power`)
 """
 
 from __future__ import annotations
@@ -74,6 +77,60 @@ def write_tables(result: BeetBeetResult, outdir, generator: str, settings: dict 
         side.write_text(json.dumps(dict(meta, file=path.name), indent=1, sort_keys=True, default=str) + "\n")
         written += [path, side]
     return written
+
+
+POWER_ALPHA = 0.01     # the acceptance's "model significant at p < 0.01"
+POWER_TARGET = 0.8
+
+
+def power_frame(table7, measured_deg: float):
+    """Planning figures of the CCD's model test for the Y model (Table 8) and the angle model,
+    from the 23 runs of ``table7`` (each the mean of ``piles`` piles)."""
+    import pandas as pd
+
+    from beetdem.stats import anova, fit_quadratic_surface
+    from beetdem.stats.power import replicates_for_power
+
+    piles = set(int(p) for p in table7["piles"])
+    if len(piles) != 1:
+        raise ValueError(f"table7 mixes runs of {sorted(piles)} piles; the estimate needs one count")
+    coded = table7[["A_coded", "B_coded", "C_coded"]].to_numpy(float)
+    rows = []
+    for model, column in (("Y_pct", "relative_error_Y_pct"), ("angle_deg", "simulated_angle_deg")):
+        table = {r.source: r for r in anova(fit_quadratic_surface(coded, table7[column].to_numpy(float),
+                                                                  names=("A", "B", "C")))}
+        m, res, pe = table["Model"], table["Residual"], table["Pure error"]
+        plan = replicates_for_power(m.sum_of_squares, m.df, res.df, pe.mean_square, next(iter(piles)),
+                                    POWER_ALPHA, POWER_TARGET)
+        rows.append({"model": model, "model_p_value": m.p_value, "ss_model": m.sum_of_squares,
+                     "df_model": m.df, "df_residual": res.df, "ms_pure_error": pe.mean_square,
+                     "ss_signal_estimate": plan.ss_signal, "one_pile_variance": plan.replicate_variance,
+                     "piles_per_run": plan.replicates_used, "alpha": plan.alpha,
+                     "power_with_piles_used": plan.power_used, "target_power": plan.target_power,
+                     "piles_per_run_needed": plan.replicates_needed if plan.replicates_needed else np.nan,
+                     "measured_deg": measured_deg})
+    return pd.DataFrame(rows)
+
+
+def write_power_table(outdir, generator: str = "beetdem.calibrate.beet_beet_tables.write_power_table") -> list[Path]:
+    """Derive ``beet_beet_power.csv`` (:func:`power_frame`) from ``outdir/table7.csv``."""
+    import pandas as pd
+
+    from beetdem.calibrate.beet_beet import measured_angles
+
+    outdir = Path(outdir)
+    frame = power_frame(pd.read_csv(outdir / "table7.csv"), measured_angles()[0])
+    path = outdir / "beet_beet_power.csv"
+    frame.to_csv(path, index=False, float_format=_float_format)
+    root = Path(__file__).resolve().parents[2]
+    meta = {"generator": generator, "derived_from": "table7.csv",
+            "date_utc": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+            "git": git_state(root), "python": sys.version.split()[0], "alpha": POWER_ALPHA,
+            "target_power": POWER_TARGET, "method": "beetdem.stats.power (noncentral F, moments)",
+            "file": path.name}
+    side = path.with_suffix(".meta.json")
+    side.write_text(json.dumps(meta, indent=1, sort_keys=True, default=str) + "\n")
+    return [path, side]
 
 
 def _float_format(x) -> str:

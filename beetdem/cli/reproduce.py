@@ -140,7 +140,7 @@ def write_figures(outdir: Path, fidelity: str, beet_steel, plot) -> list[Path]:
 
 def run(args) -> int:
     from beetdem.calibrate.beet_beet import calibrate_beet_beet
-    from beetdem.calibrate.beet_beet_tables import format_summary, write_tables
+    from beetdem.calibrate.beet_beet_tables import format_summary, write_power_table, write_tables
 
     if args.jobs is not None and args.jobs < 1:
         raise UserError(f"--jobs must be >= 1, got {args.jobs}")
@@ -163,6 +163,7 @@ def run(args) -> int:
                                  progress=True, beet_steel=beet_steel)
     written = write_tables(result, outdir, generator=f"beetdem reproduce --{args.fidelity}",
                            settings={"jobs": args.jobs, "beet_steel_source": source})
+    written += write_power_table(outdir)
     for path in written:
         print(f"wrote {path}", file=sys.stderr)
     print(format_summary(result))

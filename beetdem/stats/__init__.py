@@ -11,6 +11,7 @@ One job per module:
 - :mod:`~beetdem.stats.anova` — Design-Expert style ANOVA with lack of fit (Table 8)
 - :mod:`~beetdem.stats.optimum` — constrained minima of a fitted surface (Eq. 10)
 - :mod:`~beetdem.stats.rounding` — how far rounding of printed data can move a statistic
+- :mod:`~beetdem.stats.power` — power of the model F test, replicates per run it needs (planning)
 """
 
 from beetdem.stats.anova import AnovaRow, anova, anova_frame, pure_error

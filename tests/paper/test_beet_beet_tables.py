@@ -84,15 +84,36 @@ def test_table8_is_the_anova_of_eq9_fitted_to_table7(t7):
     assert t8.loc["Total", "sum_of_squares"] == pytest.approx(np.sum((surf.response - surf.response.mean()) ** 2), rel=1e-3)
 
 
-KNOWN_FAILURES = {   # full fidelity (250 beets, 0.45 m, 50 mm/s, 3 piles per run), regenerated 08:25-09:01 UTC
-    "table8_model_significant": "full fidelity, 3 piles per run: Model F = 1.53, p = 0.235 - over the CCD box "
-                                "(levels d/e/f) the factors move the angle less than the packing noise of a "
-                                "3-pile mean (one pile spreads ~2.3 deg); NOTES.md",
-    "repose_iso_recommended_reproduces_measured": "full fidelity: 30.56 deg +- 1.18 over 6 runs (2.69 %) at the "
-                                                  "recommended point (0.600, 0.800, 0.090)",
+def test_the_committed_power_table_is_derived_from_the_committed_table7(t7):
+    from beetdem.calibrate.beet_beet_tables import power_frame
+
+    committed = load_table("regenerated", "beet_beet_power").set_index("model")
+    fresh = power_frame(t7, bb.measured_angles()[0]).set_index("model")
+    for model in ("Y_pct", "angle_deg"):
+        for column in ("model_p_value", "ss_signal_estimate", "power_with_piles_used"):
+            assert committed.loc[model, column] == pytest.approx(fresh.loc[model, column], rel=1e-4), (model, column)
+        needed = fresh.loc[model, "piles_per_run_needed"]
+        assert (np.isnan(needed) and np.isnan(committed.loc[model, "piles_per_run_needed"])) or \
+            committed.loc[model, "piles_per_run_needed"] == needed
+    assert set(committed.piles_per_run) == set(t7.piles)
+
+
+KNOWN_FAILURES = {   # full fidelity (250 beets, 0.45 m, 50 mm/s, 3 piles per run), `beetdem reproduce --full` 09:22-10:17 UTC
+    "table8_model_significant": "full fidelity, 3 piles per run: Model F = 1.06, p = 0.449 - the path's best group "
+                                "was the extension g+2 (0.80, 1.00, 0.13), where the angle has levelled off "
+                                "(30-34 deg from e to g+4) and the factors move it less than the packing noise "
+                                "of a 3-pile mean; beet_beet_power.csv, NOTES.md",
+    "table8_lack_of_fit_not_significant": "lack of fit F = 7.91, p = 0.0058: a quadratic in the absolute error "
+                                          "does not describe a V-shaped response over a plateau (NOTES.md)",
+    "repose_optimum_reproduces_measured": "Eq. 10 optimum (0.800, 1.084, 0.147) on the box's edge, predicted Y "
+                                          "-2.1 % (a negative error: the model is not valid there): "
+                                          "35.51 +- 2.26 deg over 6 runs (13.05 %)",
+    "repose_optimum_first_three_runs": "first three runs at the Eq. 10 optimum: 34.34 deg (9.33 %)",
+    "repose_iso_recommended_reproduces_measured": "recommended iso point (0.811, 1.034, 0.132): 36.80 +- 2.25 deg "
+                                                  "over 6 runs (17.15 %)",
     "unloading_validation": "no valid unloading design: the released beets roll off into a ~3-diameter mound "
-                            "and a one-beet apron (12.68 deg, 60.1 %; NOTES.md, test_unloading_study.py)",
-    "unloading_validation_recommended": "no valid unloading design (10.83 deg, 65.9 %, at the recommended set)",
+                            "and a one-beet apron (12.77 deg, 59.8 %; NOTES.md, test_unloading_study.py)",
+    "unloading_validation_recommended": "no valid unloading design (12.27 deg, 61.4 %, at the recommended set)",
 }
 
 

@@ -50,7 +50,8 @@ def test_first_rolling_validation_run_is_reproduced():
 def test_calibrated_values_are_the_inverses_of_the_committed_fits():
     """Each solved x is the quadratic's inverse at the target, or — where the fits table says
     the quadratic missed a bracketing row (rule iv) — the linear interpolation between the
-    two committed rows that bracket the target."""
+    two adjacent committed rows (refinement rows included, rule vi) that first bracket the
+    target."""
     fits = load_table("regenerated", "beet_steel_fits",
                       ("table", "a_x2", "b_x", "c", "target_y", "solved_x", "inverse"))
     for _, f in fits.iterrows():
@@ -58,7 +59,7 @@ def test_calibrated_values_are_the_inverses_of_the_committed_fits():
             y = f.a_x2 * f.solved_x ** 2 + f.b_x * f.solved_x + f.c
             assert y == pytest.approx(f.target_y, rel=1e-9), f.table
             continue
-        assert f.inverse == "linear between bracketing rows", f.inverse
+        assert f.inverse == "linear between refined rows", f.inverse
         spec = bs.SWEEPS[f.table]
         t = load_table("regenerated", f.table).sort_values(spec.x_column)
         x, y = t[spec.x_column].to_numpy(), t[spec.y_column].to_numpy()

@@ -53,19 +53,11 @@ def test_calibrated_static_friction_lies_in_the_measured_range():
     assert_check("calibrated_static_friction_in_measured_range")
 
 
-@pytest.mark.xfail(strict=True, reason="known deviation: mu_r = 0.0512 (sweep extended to 0.027); " + CLUMP)
+@pytest.mark.xfail(strict=True, reason="known deviation: mu_r = 0.0500 (sweep extended to 0.027); " + CLUMP)
 def test_calibrated_rolling_friction_lies_in_0_08_to_0_14():
     assert_check("calibrated_rolling_friction_in_range")
 
 
-SWEEP_FIT = ("the quadratic misses Table 4's bracketing rows by 9.4 SE, so 656.3 mm is inverted linearly "
-             "between 0.048 and 0.055, both re-run with 100 seeds (rule v): mu_r = 0.0512; near the target "
-             "the response is steep and convex (a probe with 40 other seeds: 699, 652, 618 mm at 0.048, "
-             "0.050, 0.052), so the chord between the bracketing rows overshoots; NOTES.md, 'Fit window'")
-
-
-@pytest.mark.xfail(strict=True, reason="known deviation: rolling 627.0 +- 6.9 mm over 150 rolls (4.5 % low; "
-                   "the 450 mm rebound passes: 107.12 +- 1.96 mm over 40 drops, 1.58 %); " + SWEEP_FIT)
 def test_calibration_reproduces_108_84_mm_37_14_deg_and_656_3_mm_within_2_percent():
     assert_check("calibration_reproduces_the_measured_targets")
 
