@@ -6,6 +6,7 @@ formed afterwards in a fixed order by :mod:`beetdem.engine.integrate`.
 
 import math
 
+import numpy as np
 from numba import get_thread_id
 
 from beetdem._jit import kernel, prange
@@ -38,10 +39,15 @@ def _mean_inertia(inertia, b):
 def pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred,
                 w_half, w_pred, mass, inertia, body_mat, pair_table, clip, dt,
                 hist, rhist, out_force, out_torque, out_cp, out_roll, out_delta, out_energy):
-    """Hertz–Mindlin forces of every candidate element pair (force on element i)."""
+    """Hertz–Mindlin forces of every candidate element pair (force on element i).
+
+    Element, body and material indices are read as unsigned (``np.uint64``): Numba
+    then omits the negative-index wrap-around (a sign test and an add per array and
+    index) from every gather; the indices and every floating-point operation are
+    unchanged."""
     for p in prange(n_pairs):
-        i = pair_i[p]
-        j = pair_j[p]
+        i = np.uint64(pair_i[p])
+        j = np.uint64(pair_j[p])
         rx = elem_pos[i, 0] - elem_pos[j, 0]
         ry = elem_pos[i, 1] - elem_pos[j, 1]
         rz = elem_pos[i, 2] - elem_pos[j, 2]
@@ -62,16 +68,16 @@ def pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, 
         nx, ny, nz = rx / d, ry / d, rz / d
         a = elem_radius[i] - 0.5 * delta
         cpx, cpy, cpz = elem_pos[i, 0] - a * nx, elem_pos[i, 1] - a * ny, elem_pos[i, 2] - a * nz
-        bi = elem_body[i]
-        bj = elem_body[j]
+        bi = np.uint64(elem_body[i])
+        bj = np.uint64(elem_body[j])
         ux, uy, uz = _point_velocity(vel_half, w_half, pos, bi, cpx, cpy, cpz)
         qx, qy, qz = _point_velocity(vel_half, w_half, pos, bj, cpx, cpy, cpz)
         vx, vy, vz = _point_velocity(vel_pred, w_pred, pos, bi, cpx, cpy, cpz)
         sx, sy, sz = _point_velocity(vel_pred, w_pred, pos, bj, cpx, cpy, cpz)
         rstar = elem_radius[i] * elem_radius[j] / (elem_radius[i] + elem_radius[j])
         mstar = mass[bi] * mass[bj] / (mass[bi] + mass[bj])
-        mi = body_mat[bi]
-        mj = body_mat[bj]
+        mi = np.uint64(body_mat[bi])
+        mj = np.uint64(body_mat[bj])
         model = int(pair_table[mi, mj, P_ROLL])
         inertia_r = 0.0   # only the epsd rolling model reads it
         arm_i = 0.0       # only cdt reads the arms
@@ -286,6 +292,8 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
     in cache; every entry read is written first for the same element.
     """
     for e in prange(elem_pos.shape[0]):
+        if wc_n[e] == 0 and slot_n[e] == 0:
+            continue   # no wall candidate and no slot to clear (most elements): nothing to do
         t = get_thread_id()
         cx, cy, cz = elem_pos[e, 0], elem_pos[e, 1], elem_pos[e, 2]
         r = elem_radius[e]

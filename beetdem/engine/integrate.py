@@ -12,6 +12,8 @@ damped Hertz–Mindlin law.
 
 import math
 
+import numpy as np
+
 from beetdem._jit import kernel, prange
 from beetdem.engine.rotation import (cross, free_rotation, quat_mul, quat_normalised, quat_rotate,
                                      world_omega)
@@ -180,7 +182,9 @@ def reduce_forces(body_elem_start, pos, mass, gravity, row_start, col_start, col
     Each contact adds F and (x_c − x_b) × F, then its own torque M (epsd rolling), to
     the running sums; the sums are kept in local variables (registers) and written to
     ``acc[b]`` at the end — the same additions in the same order as accumulating in
-    ``acc[b]`` itself, without a store and reload per addition.
+    ``acc[b]`` itself, without a store and reload per addition.  Loop bounds and
+    pair indices are unsigned (``np.uint64``) so that Numba omits the negative-index
+    wrap-around from every access (same indices, same additions).
     """
     for b in prange(pos.shape[0]):
         px, py, pz = pos[b, 0], pos[b, 1], pos[b, 2]
@@ -191,8 +195,8 @@ def reduce_forces(body_elem_start, pos, mass, gravity, row_start, col_start, col
         a4 = 0.0
         a5 = 0.0
         r = 0.0
-        for e in range(body_elem_start[b], body_elem_start[b + 1]):
-            for p in range(row_start[e], row_start[e + 1]):
+        for e in range(np.uint64(body_elem_start[b]), np.uint64(body_elem_start[b + 1])):
+            for p in range(np.uint64(row_start[e]), np.uint64(row_start[e + 1])):
                 fx, fy, fz = pair_force[p, 0], pair_force[p, 1], pair_force[p, 2]
                 tx, ty, tz = cross(pair_cp[p, 0] - px, pair_cp[p, 1] - py, pair_cp[p, 2] - pz,
                                    fx, fy, fz)
@@ -207,8 +211,8 @@ def reduce_forces(body_elem_start, pos, mass, gravity, row_start, col_start, col
                     a4 += pair_torque[p, 1]
                     a5 += pair_torque[p, 2]
                 r += pair_roll[p, 0]
-            for k in range(col_start[e], col_start[e + 1]):
-                p = col_pair[k]
+            for k in range(np.uint64(col_start[e]), np.uint64(col_start[e + 1])):
+                p = np.uint64(col_pair[k])
                 fx, fy, fz = -pair_force[p, 0], -pair_force[p, 1], -pair_force[p, 2]
                 tx, ty, tz = cross(pair_cp[p, 0] - px, pair_cp[p, 1] - py, pair_cp[p, 2] - pz,
                                    fx, fy, fz)
@@ -223,7 +227,7 @@ def reduce_forces(body_elem_start, pos, mass, gravity, row_start, col_start, col
                     a4 -= pair_torque[p, 1]
                     a5 -= pair_torque[p, 2]
                 r += pair_roll[p, 1]
-            for s in range(slot_n[e]):
+            for s in range(np.uint64(slot_n[e])):
                 fx, fy, fz = slot_force[e, s, 0], slot_force[e, s, 1], slot_force[e, s, 2]
                 tx, ty, tz = cross(slot_cp[e, s, 0] - px, slot_cp[e, s, 1] - py,
                                    slot_cp[e, s, 2] - pz, fx, fy, fz)
