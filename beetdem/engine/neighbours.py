@@ -59,7 +59,7 @@ def _scan_pairs(elem_pos, elem_radius, elem_body, skin, cell, bucket_start, orde
                     while s0 < s1 and order[s0] <= i:
                         s0 += 1
                     for s in range(s0, s1):
-                        j = order[s]
+                        j = np.uint64(order[s])   # unsigned: no wrap-around on the gathers
                         if elem_body[j] == elem_body[i]:
                             continue
                         if cell[j, 0] != cx or cell[j, 1] != cy or cell[j, 2] != cz:
