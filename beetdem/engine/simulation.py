@@ -25,6 +25,7 @@ import numpy as np
 from beetdem.engine import contacts as _c
 from beetdem.engine import integrate as _i
 from beetdem.engine.contact_law import pair_parameter_table
+from beetdem.engine.health import first_non_finite_body, first_nonzero
 from beetdem.engine.neighbours import build_pairs
 from beetdem.engine.scene import Scene
 from beetdem.engine.step import NEEDS_CAPACITY, advance, compute_forces
@@ -281,12 +282,12 @@ class Simulation:
         self.advance(1)
 
     def _check_health(self) -> None:
-        bad = ~np.all(np.isfinite(self.pos), axis=1) | ~np.all(np.isfinite(self.vel), axis=1)
-        if np.any(bad):
-            raise FloatingPointError(f"body {int(np.where(bad)[0][0])} has a non-finite position or "
+        b = first_non_finite_body(self.pos, self.vel)
+        if b >= 0:
+            raise FloatingPointError(f"body {b} has a non-finite position or "
                                      f"velocity at t = {self.time:.6g} s (step {self.step_count})")
-        if np.any(self._overflow):
-            e = int(np.where(self._overflow)[0][0])
+        e = first_nonzero(self._overflow)
+        if e >= 0:
             raise RuntimeError(f"element {e} touches more than {_c.MAX_WALL_CONTACTS} wall features")
 
     def run(self, duration: float | None = None, *, stop=None, check_every: int = 50,

@@ -56,3 +56,31 @@ def test_time_step_above_the_rayleigh_time_is_refused_naming_both():
         Simulation(sc, dt=dt)
     assert Simulation(sc, dt=0.99 * t_r).dt == pytest.approx(0.99 * t_r)  # the limit is T_R itself
     assert math.isclose(Simulation(sc).dt, 0.2 * t_r)  # default: 20 % of T_R
+
+
+def _two_spheres():
+    sc = es.scene()
+    sc.add_body(es.sphere(), (0.0, 0.0, 0.5))
+    sc.add_body(es.sphere(), (1.0, 0.0, 0.5))
+    return Simulation(sc, threads=1)
+
+
+def test_a_state_gone_non_finite_stops_the_run_naming_the_body():
+    sim = _two_spheres()
+    sim.vel[1, 2] = float("inf")
+    with pytest.raises(FloatingPointError, match=r"body 1 has a non-finite"):
+        sim.run(10 * sim.dt, check_every=1)
+
+
+def test_a_finite_state_runs_on():
+    sim = _two_spheres()
+    sim.run(10 * sim.dt, check_every=1)
+    assert sim.step_count == 10
+
+
+def test_an_element_with_too_many_wall_features_stops_the_run_naming_it():
+    sim = _two_spheres()
+    sim.advance(1)
+    sim._overflow[1] = 1      # what the wall kernel flags when an element exceeds its slots
+    with pytest.raises(RuntimeError, match=r"element 1 touches more than"):
+        sim._check_health()
