@@ -133,6 +133,20 @@ def write_power_table(outdir, generator: str = "beetdem.calibrate.beet_beet_tabl
     return [path, side]
 
 
+def format_power(outdir) -> str:
+    """One line per model from ``outdir/beet_beet_power.csv`` (:func:`write_power_table`)."""
+    import pandas as pd
+
+    frame = pd.read_csv(Path(outdir) / "beet_beet_power.csv")
+    lines = []
+    for _, r in frame.iterrows():
+        need = ("no replicate count (no signal above the noise)" if pd.isna(r.piles_per_run_needed)
+                else f"{int(r.piles_per_run_needed)} piles per run")
+        lines.append(f"power of the {r.model} model test (p < {r.alpha:g}) with {int(r.piles_per_run)} "
+                     f"piles per run: {r.power_with_piles_used:.2f}; {r.target_power:.0%} power needs {need}")
+    return "\n".join(lines)
+
+
 def _float_format(x) -> str:
     return f"{x:.6g}" if np.isfinite(x) else ""
 

@@ -140,7 +140,8 @@ def write_figures(outdir: Path, fidelity: str, beet_steel, plot) -> list[Path]:
 
 def run(args) -> int:
     from beetdem.calibrate.beet_beet import calibrate_beet_beet
-    from beetdem.calibrate.beet_beet_tables import format_summary, write_power_table, write_tables
+    from beetdem.calibrate.beet_beet_tables import (format_power, format_summary, write_power_table,
+                                                    write_tables)
 
     if args.jobs is not None and args.jobs < 1:
         raise UserError(f"--jobs must be >= 1, got {args.jobs}")
@@ -167,6 +168,7 @@ def run(args) -> int:
     for path in written:
         print(f"wrote {path}", file=sys.stderr)
     print(format_summary(result))
+    print(format_power(outdir))
     report = write_report(outdir, args.fidelity)
     print(f"\ntolerance report ({args.fidelity} fidelity):\n{report}")
     for path in write_figures(outdir, args.fidelity, beet_steel, plot):

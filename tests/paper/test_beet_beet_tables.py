@@ -175,3 +175,14 @@ def test_the_beet_beet_tables_were_made_with_the_committed_beet_steel_calibratio
         used = _meta(name)["beet_steel"]
         for key in ("restitution", "static_friction", "rolling_friction"):
             assert used[key] == pytest.approx(float(cal[key]), rel=1e-12), (name, key)
+
+
+def test_the_power_summary_states_each_models_power_and_the_piles_it_needs():
+    from beetdem.calibrate.beet_beet_tables import format_power
+
+    text = format_power(reference_dir("regenerated"))
+    for _, r in load_table("regenerated", "beet_beet_power").iterrows():
+        line = next(ln for ln in text.splitlines() if f"the {r.model} model" in ln)
+        assert f": {r.power_with_piles_used:.2f};" in line
+        assert f"{int(r.piles_per_run_needed)} piles per run" in line if not np.isnan(r.piles_per_run_needed) \
+            else "no replicate count" in line
