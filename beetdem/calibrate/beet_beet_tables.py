@@ -109,7 +109,10 @@ def power_frame(table7, measured_deg: float):
                      "power_with_piles_used": plan.power_used, "target_power": plan.target_power,
                      "piles_per_run_needed": plan.replicates_needed if plan.replicates_needed else np.nan,
                      "measured_deg": measured_deg})
-    return pd.DataFrame(rows)
+    frame = pd.DataFrame(rows)
+    if "fidelity" in table7:
+        frame["fidelity"] = table7["fidelity"].iloc[0]
+    return frame
 
 
 def write_power_table(outdir, generator: str = "beetdem.calibrate.beet_beet_tables.write_power_table") -> list[Path]:
@@ -127,7 +130,7 @@ def write_power_table(outdir, generator: str = "beetdem.calibrate.beet_beet_tabl
             "date_utc": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
             "git": git_state(root), "python": sys.version.split()[0], "alpha": POWER_ALPHA,
             "target_power": POWER_TARGET, "method": "beetdem.stats.power (noncentral F, moments)",
-            "file": path.name}
+            "fidelity": str(frame["fidelity"].iloc[0]) if "fidelity" in frame else "", "file": path.name}
     side = path.with_suffix(".meta.json")
     side.write_text(json.dumps(meta, indent=1, sort_keys=True, default=str) + "\n")
     return [path, side]
