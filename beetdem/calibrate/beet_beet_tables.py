@@ -91,16 +91,17 @@ def power_frame(table7, measured_deg: float):
     from beetdem.stats import anova, fit_quadratic_surface
     from beetdem.stats.power import replicates_for_power
 
-    piles = set(int(p) for p in table7["piles"])
+    piles = {int(p) for p in table7["piles"]}
     if len(piles) != 1:
         raise ValueError(f"table7 mixes runs of {sorted(piles)} piles; the estimate needs one count")
+    n_piles = piles.pop()
     coded = table7[["A_coded", "B_coded", "C_coded"]].to_numpy(float)
     rows = []
     for model, column in (("Y_pct", "relative_error_Y_pct"), ("angle_deg", "simulated_angle_deg")):
         table = {r.source: r for r in anova(fit_quadratic_surface(coded, table7[column].to_numpy(float),
                                                                   names=("A", "B", "C")))}
         m, res, pe = table["Model"], table["Residual"], table["Pure error"]
-        plan = replicates_for_power(m.sum_of_squares, m.df, res.df, pe.mean_square, next(iter(piles)),
+        plan = replicates_for_power(m.sum_of_squares, m.df, res.df, pe.mean_square, n_piles,
                                     POWER_ALPHA, POWER_TARGET)
         rows.append({"model": model, "model_p_value": m.p_value, "ss_model": m.sum_of_squares,
                      "df_model": m.df, "df_residual": res.df, "ms_pure_error": pe.mean_square,
