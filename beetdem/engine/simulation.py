@@ -263,8 +263,13 @@ class Simulation:
 
     def advance(self, n_steps: int) -> None:
         """Advance by ``n_steps`` time steps."""
-        remaining, resume = int(n_steps), False
         numba.set_num_threads(self.threads)
+        self._advance(n_steps)
+
+    def _advance(self, n_steps: int) -> None:
+        """:meth:`advance` with the thread count already set (by :meth:`run`, once per run:
+        the drop test runs ~10,000 one-step chunks)."""
+        remaining, resume = int(n_steps), False
         while remaining > 0:
             B, E, P, W, S = self._tuples()
             done, status = advance(remaining, resume, self.dt, self._clock, self.gravity,
@@ -307,10 +312,11 @@ class Simulation:
         if min(everies) < 1:
             raise ValueError("observer and check intervals must be >= 1 step")
         done = 0
+        numba.set_num_threads(self.threads)
         while done < n_steps:
             s0 = self.step_count
             chunk = min(n_steps - done, min(e - s0 % e for e in everies))
-            self.advance(chunk)
+            self._advance(chunk)
             done += chunk
             for obs in observers:
                 if self.step_count % obs.every == 0:
