@@ -33,7 +33,6 @@ import math
 
 import numpy as np
 
-from numba import njit
 
 from beetdem._jit import kernel
 from beetdem.materials import ROLLING_MODELS, Interaction, Material
@@ -50,11 +49,8 @@ N_PAIR_PARAMS = 7
 # The per-contact law is inlined into its callers (pair_forces, wall_forces) at the
 # Numba-IR level: as separate LLVM functions they were called once per contact with
 # ~50 stack arguments and an NRT incref/decref pair for each array view passed
-# (params, hist, rhist).  Same options as beetdem._jit.kernel plus inline="always";
-# inlining changes no floating-point operation (no fastmath), so results are
-# bitwise identical.  (A local variant: beetdem/_jit.py is not the engine's file.)
-_inlined_kernel = njit(cache=True, inline="always", fastmath=False, error_model="numpy",
-                       nogil=True)
+# (params, hist, rhist); inlining changes no floating-point operation.
+_inlined_kernel = kernel(inline=True)
 
 
 def damping_ratio_beta(restitution: float) -> float:

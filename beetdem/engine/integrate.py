@@ -91,24 +91,33 @@ def _spherical_top_rotation(qw, qx, qy, qz, wx, wy, wz, dt):
     return quat_normalised(qw, qx, qy, qz)
 
 
+@kernel(inline=True)
+def _half_kick(b, h, vel, angmom, force, torque, roll, mass, inertia, quat, omega_dir):
+    """Half kick of body b over h = dt/2: v += h·F/m, L += h·τ, then the type-A rolling
+    impulse (:func:`_rolling_impulse_body`).  Returns (1/m, I1, I2, I3, isotropic)."""
+    im = 1.0 / mass[b]
+    i1, i2, i3 = inertia[b, 0], inertia[b, 1], inertia[b, 2]
+    for c in range(3):
+        vel[b, c] += h * force[b, c] * im
+        angmom[b, c] += h * torque[b, c]
+    iso = i1 == i2 and i2 == i3   # isotropic (every single sphere): ω = L/I in any frame
+    ok, lx, ly, lz, dx, dy, dz = _rolling_impulse_body(
+        iso, roll[b], h, quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3], angmom[b, 0],
+        angmom[b, 1], angmom[b, 2], i1, i2, i3)
+    if ok:
+        omega_dir[b, 0], omega_dir[b, 1], omega_dir[b, 2] = dx, dy, dz
+        angmom[b, 0], angmom[b, 1], angmom[b, 2] = lx, ly, lz
+    return im, i1, i2, i3, iso
+
+
 @kernel(parallel=True)
 def kick_drift(dt, pos, quat, vel, angmom, force, torque, roll, mass, inertia, vel_pred,
                w_half, w_pred, omega_dir):
     """First half kick, drift, and the mid-step / predicted velocities."""
     h = 0.5 * dt
     for b in prange(pos.shape[0]):
-        im = 1.0 / mass[b]
-        i1, i2, i3 = inertia[b, 0], inertia[b, 1], inertia[b, 2]
-        for c in range(3):
-            vel[b, c] += h * force[b, c] * im
-            angmom[b, c] += h * torque[b, c]
-        iso = i1 == i2 and i2 == i3   # isotropic (every single sphere): ω = L/I in any frame
-        ok, lx, ly, lz, dx, dy, dz = _rolling_impulse_body(
-            iso, roll[b], h, quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3], angmom[b, 0],
-            angmom[b, 1], angmom[b, 2], i1, i2, i3)
-        if ok:
-            omega_dir[b, 0], omega_dir[b, 1], omega_dir[b, 2] = dx, dy, dz
-            angmom[b, 0], angmom[b, 1], angmom[b, 2] = lx, ly, lz
+        im, i1, i2, i3, iso = _half_kick(b, h, vel, angmom, force, torque, roll, mass, inertia,
+                                         quat, omega_dir)
         for c in range(3):
             pos[b, c] += dt * vel[b, c]
             vel_pred[b, c] = vel[b, c] + h * force[b, c] * im
@@ -256,18 +265,8 @@ def kick(dt, vel, angmom, quat, force, torque, roll, mass, inertia, omega, omega
     """Second half kick; refreshes the angular velocity ω = R I⁻¹ Rᵀ L."""
     h = 0.5 * dt
     for b in prange(vel.shape[0]):
-        im = 1.0 / mass[b]
-        for c in range(3):
-            vel[b, c] += h * force[b, c] * im
-            angmom[b, c] += h * torque[b, c]
-        i1, i2, i3 = inertia[b, 0], inertia[b, 1], inertia[b, 2]
-        iso = i1 == i2 and i2 == i3   # isotropic (every single sphere): ω = L/I in any frame
-        ok, lx, ly, lz, dx, dy, dz = _rolling_impulse_body(
-            iso, roll[b], h, quat[b, 0], quat[b, 1], quat[b, 2], quat[b, 3], angmom[b, 0],
-            angmom[b, 1], angmom[b, 2], i1, i2, i3)
-        if ok:
-            omega_dir[b, 0], omega_dir[b, 1], omega_dir[b, 2] = dx, dy, dz
-            angmom[b, 0], angmom[b, 1], angmom[b, 2] = lx, ly, lz
+        _, i1, i2, i3, iso = _half_kick(b, h, vel, angmom, force, torque, roll, mass, inertia,
+                                        quat, omega_dir)
         if iso:
             ii = 1.0 / inertia[b, 0]
             omega[b, 0], omega[b, 1], omega[b, 2] = angmom[b, 0] * ii, angmom[b, 1] * ii, angmom[b, 2] * ii
