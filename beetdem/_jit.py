@@ -3,9 +3,26 @@
 Every kernel in beetdem is decorated with :func:`kernel`, so caching, fastmath
 and error-model choices are made once.  ``fastmath`` stays off: results must be
 bitwise reproducible for any thread count.
+
+:func:`serial` gives the one-thread twin of a kernel: the same Python source
+compiled without ``parallel=True``, calling the twins of its parallel callees.
+A ``prange`` loop then is a plain loop — the same iterations in the same order,
+each writing only its own outputs, so the twin's results are bitwise those of
+the parallel kernel — without the thread-pool launch every parallel region pays
+(≈ 0.9 µs; a one-body drop step costs 2.4 µs serial against 7.9 µs through six
+parallel regions on one thread, bench/README.md).  Twins are cached like any
+kernel, under the name ``<kernel>_serial``; a process that only runs one-thread
+scenes never compiles the parallel code.
 """
 
+import types
+
 from numba import njit, prange  # noqa: F401  (re-exported for kernels)
+from numba.core.dispatcher import Dispatcher
+
+_OPTIONS = dict(cache=True, fastmath=False, error_model="numpy", nogil=True)
+_parallel_kernels: set = set()
+_twins: dict = {}
 
 
 def kernel(fn=None, *, parallel: bool = False, inline: bool = False):
@@ -13,7 +30,54 @@ def kernel(fn=None, *, parallel: bool = False, inline: bool = False):
 
     ``inline=True`` inlines the function into its callers at the Numba-IR level
     (``inline="always"``): no call, and no NRT incref/decref of the arrays passed to
-    it per call; no floating-point operation changes (no fastmath)."""
-    deco = njit(cache=True, parallel=parallel, fastmath=False, error_model="numpy", nogil=True,
-                inline="always" if inline else "never")
-    return deco if fn is None else deco(fn)
+    it per call; no floating-point operation changes (no fastmath).
+
+    A kernel calls a parallel kernel by its global name (``from m import k``, not
+    ``m.k``), so that :func:`serial` can substitute the callee's twin."""
+    def build(f):
+        d = njit(parallel=parallel, inline="always" if inline else "never", **_OPTIONS)(f)
+        if parallel:
+            _parallel_kernels.add(d)
+        return d
+    return build if fn is None else build(fn)
+
+
+def _jitted_globals(d: Dispatcher):
+    """(name, dispatcher) for each jitted global the kernel's code names."""
+    g = d.py_func.__globals__
+    for name in d.py_func.__code__.co_names:
+        value = g.get(name)
+        if isinstance(value, Dispatcher):
+            yield name, value
+        elif isinstance(value, types.ModuleType):
+            for attr in d.py_func.__code__.co_names:
+                sub = getattr(value, attr, None)
+                if isinstance(sub, Dispatcher) and _needs_twin(sub):
+                    raise TypeError(f"{d.py_func.__qualname__} calls the parallel kernel "
+                                    f"{value.__name__}.{attr} as a module attribute; import it "
+                                    "by name so that serial() can substitute its twin")
+
+
+def _needs_twin(d: Dispatcher) -> bool:
+    return d in _parallel_kernels or any(_needs_twin(c) for _, c in _jitted_globals(d))
+
+
+def serial(d: Dispatcher) -> Dispatcher:
+    """The kernel ``d`` compiled without parallel loops (itself if it has none, directly
+    or through its callees); memoised, so a twin is built once per process."""
+    if d in _twins:
+        return _twins[d]
+    if not _needs_twin(d):
+        _twins[d] = d
+        return d
+    py = d.py_func
+    g = dict(py.__globals__)
+    for name, callee in _jitted_globals(d):
+        g[name] = serial(callee)
+    f = types.FunctionType(py.__code__, g, py.__name__, py.__defaults__, py.__closure__)
+    f.__qualname__ = py.__qualname__ + "_serial"
+    f.__module__, f.__doc__ = py.__module__, py.__doc__
+    inline = d.targetoptions.get("inline", "never")
+    twin = njit(parallel=False, inline=inline, **_OPTIONS)(f)
+    _twins[d] = twin
+    return twin

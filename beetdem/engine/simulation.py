@@ -17,11 +17,13 @@ from __future__ import annotations
 
 import sys
 import time as _time
+import types
 from dataclasses import dataclass
 
 import numba
 import numpy as np
 
+from beetdem._jit import serial
 from beetdem.engine import contacts as _c
 from beetdem.engine import integrate as _i
 from beetdem.engine.contact_law import pair_parameter_table
@@ -38,6 +40,17 @@ from beetdem.materials import rayleigh_time
 
 PARALLEL_THRESHOLD = 1500
 """Scenes with fewer element spheres run on one thread by default."""
+
+
+def step_kernels(threads: int) -> types.SimpleNamespace:
+    """The kernels a :class:`Simulation` calls: for one thread their serial twins
+    (:func:`beetdem._jit.serial`, no parallel-region launch; bitwise the same results),
+    otherwise the parallel kernels."""
+    pick = serial if threads == 1 else (lambda k: k)
+    return types.SimpleNamespace(advance=pick(advance), compute_forces=pick(compute_forces),
+                                 kick=pick(_i.kick), element_positions=pick(_i.element_positions),
+                                 build_pairs=pick(build_pairs),
+                                 build_wall_candidates=pick(build_wall_candidates))
 
 
 def _rotation_matrix(q: np.ndarray) -> np.ndarray:
@@ -104,6 +117,7 @@ class Simulation:
         if not 1 <= self.threads <= numba.config.NUMBA_NUM_THREADS:
             raise ValueError(f"threads must lie in 1..{numba.config.NUMBA_NUM_THREADS}, got {threads}")
         numba.set_num_threads(self.threads)
+        self._k = step_kernels(self.threads)
         self._pack_walls(scene)
         self._start()
 
@@ -212,9 +226,9 @@ class Simulation:
 
     def _rebuild(self) -> None:
         while True:
-            n = build_pairs(self.elem_pos, self.elem_radius, self.elem_body, self.skin,
-                            self.row_start, self.pair_i, self.pair_j, self.pair_hist,
-                            self.pair_rhist, self.col_start, self.col_pair)
+            n = self._k.build_pairs(self.elem_pos, self.elem_radius, self.elem_body, self.skin,
+                                    self.row_start, self.pair_i, self.pair_j, self.pair_hist,
+                                    self.pair_rhist, self.col_start, self.col_pair)
             if n >= 0:
                 break
             self._allocate_pairs(int(1.5 * -n))
@@ -222,9 +236,10 @@ class Simulation:
         self._counters[2] += 1
         self.elem_pos_build[:] = self.elem_pos
         w = self.walls
-        build_wall_candidates(self.time, self.elem_pos, self.elem_radius, self.skin, w.kind,
-                              self.wall_geom_cur, w.motion, w.tri_start, self.tri_cur, self._wc_n,
-                              self._wc_wall, self._wc_tri, self._wc_tau)
+        self._k.build_wall_candidates(self.time, self.elem_pos, self.elem_radius, self.skin,
+                                      w.kind, self.wall_geom_cur, w.motion, w.tri_start,
+                                      self.tri_cur, self._wc_n, self._wc_wall, self._wc_tri,
+                                      self._wc_tau)
 
     def _start(self) -> None:
         ne = len(self.elem_radius)
@@ -234,14 +249,14 @@ class Simulation:
         self.col_start = np.zeros(ne + 1, np.int64)
         self._allocate_pairs(8 * ne)
         self._update_walls()
-        _i.element_positions(self.pos, self.quat, self.elem_body, self.elem_offset, self.elem_pos,
-                             self.elem_pos_build, 0.5 * self.skin)
+        self._k.element_positions(self.pos, self.quat, self.elem_body, self.elem_offset,
+                                  self.elem_pos, self.elem_pos_build, 0.5 * self.skin)
         self._rebuild()
         B, E, P, W, S = self._tuples()
-        compute_forces(0.0, self.gravity, self.clip_normal, self.pair_table, self._counters[1],
-                       B, E, P, W, S)
-        _i.kick(0.0, self.vel, self.angmom, self.quat, self.force, self.torque, self.roll,
-                self.mass, self.inertia, self.omega, self._omega_dir)
+        self._k.compute_forces(0.0, self.gravity, self.clip_normal, self.pair_table,
+                               self._counters[1], B, E, P, W, S)
+        self._k.kick(0.0, self.vel, self.angmom, self.quat, self.force, self.torque, self.roll,
+                     self.mass, self.inertia, self.omega, self._omega_dir)
         self.w_half[:] = self.omega
 
     @property
@@ -272,9 +287,9 @@ class Simulation:
         remaining, resume = int(n_steps), False
         while remaining > 0:
             B, E, P, W, S = self._tuples()
-            done, status = advance(remaining, resume, self.dt, self._clock, self.gravity,
-                                   self.clip_normal, self.skin, self.pair_table, self._counters,
-                                   B, E, P, W, S)
+            done, status = self._k.advance(remaining, resume, self.dt, self._clock,
+                                           self.gravity, self.clip_normal, self.skin,
+                                           self.pair_table, self._counters, B, E, P, W, S)
             remaining -= done
             resume = False
             if status == NEEDS_CAPACITY:

@@ -17,8 +17,8 @@ status ``NEEDS_CAPACITY``; Python grows the arrays and resumes the step.
 """
 
 from beetdem._jit import kernel
-from beetdem.engine import contacts as _c
-from beetdem.engine import integrate as _i
+from beetdem.engine.contacts import pair_forces, wall_forces
+from beetdem.engine.integrate import element_positions, kick, kick_drift, reduce_forces
 from beetdem.engine.contact_law import P_ROLL, ROLL_EPSD
 from beetdem.engine.neighbours import build_pairs
 from beetdem.engine.wall_candidates import build_wall_candidates, mesh_walls_moved
@@ -40,18 +40,18 @@ def compute_forces(dt, gravity, clip, pair_table, n_pairs, B, E, P, W, S):
     (slot_n, slot_key, slot_wall, slot_hist, slot_rhist, slot_force, slot_torque, slot_cp,
      slot_roll, slot_delta, slot_energy, cand_f, cand_i, new_f, new_i, overflow, wc_n, wc_wall,
      wc_tri, wc_tau, mesh_speed) = S
-    _c.pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, vel, vel_pred,
-                   w_half, w_pred, mass, inertia, body_mat, pair_table, clip, dt, hist, rhist,
-                   p_force, p_torque, p_cp, p_roll, p_delta, p_energy)
-    _c.wall_forces(elem_pos, elem_radius, elem_body, pos, vel, vel_pred, w_half, w_pred, mass,
-                   inertia, body_mat, pair_table, clip, dt, kind, wmat, geom_cur, kin, tri_start,
-                   tri_cur, tri_vert, tri_edge, tri_key, edge_tris, edge_verts, edge_key, vert_key,
-                   vert_tri_start, vert_tris, slot_n, slot_key, slot_wall, slot_hist, slot_rhist,
-                   slot_force, slot_torque, slot_cp, slot_roll, slot_delta, slot_energy, cand_f,
-                   cand_i, new_f, new_i, overflow, wc_n, wc_wall, wc_tri)
-    _i.reduce_forces(body_elem_start, pos, mass, gravity, row_start, col_start, col_pair,
-                     p_force, p_torque, p_cp, p_roll, slot_n, slot_force, slot_torque, slot_cp,
-                     slot_roll, force, torque, roll, acc, _any_epsd(pair_table))
+    pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, vel, vel_pred,
+                w_half, w_pred, mass, inertia, body_mat, pair_table, clip, dt, hist, rhist,
+                p_force, p_torque, p_cp, p_roll, p_delta, p_energy)
+    wall_forces(elem_pos, elem_radius, elem_body, pos, vel, vel_pred, w_half, w_pred, mass,
+                inertia, body_mat, pair_table, clip, dt, kind, wmat, geom_cur, kin, tri_start,
+                tri_cur, tri_vert, tri_edge, tri_key, edge_tris, edge_verts, edge_key, vert_key,
+                vert_tri_start, vert_tris, slot_n, slot_key, slot_wall, slot_hist, slot_rhist,
+                slot_force, slot_torque, slot_cp, slot_roll, slot_delta, slot_energy, cand_f,
+                cand_i, new_f, new_i, overflow, wc_n, wc_wall, wc_tri)
+    reduce_forces(body_elem_start, pos, mass, gravity, row_start, col_start, col_pair,
+                  p_force, p_torque, p_cp, p_roll, slot_n, slot_force, slot_torque, slot_cp,
+                  slot_roll, force, torque, roll, acc, _any_epsd(pair_table))
 
 
 @kernel
@@ -80,13 +80,13 @@ def advance(n_steps, resume, dt, clock, gravity, clip, skin, pair_table, counter
     done = 0
     while done < n_steps:
         if not resume:
-            _i.kick_drift(dt, pos, quat, vel, angmom, force, torque, roll, mass, inertia,
-                          vel_pred, w_half, w_pred, omega_dir)
+            kick_drift(dt, pos, quat, vel, angmom, force, torque, roll, mass, inertia,
+                       vel_pred, w_half, w_pred, omega_dir)
             clock[0] += dt
             update_wall_pose(clock[0], kind, geom_ref, motion, tri_start, tri_ref, geom_cur, kin,
                              tri_cur)
-            n_far = _i.element_positions(pos, quat, elem_body, elem_offset, elem_pos,
-                                         elem_pos_build, 0.5 * skin)
+            n_far = element_positions(pos, quat, elem_body, elem_offset, elem_pos,
+                                      elem_pos_build, 0.5 * skin)
             if n_far > 0:
                 n_pairs = build_pairs(elem_pos, elem_radius, elem_body, skin, row_start, pair_i,
                                       pair_j, hist, rhist, col_start, col_pair)
@@ -103,7 +103,7 @@ def advance(n_steps, resume, dt, clock, gravity, clip, skin, pair_table, counter
                                       tri_start, tri_cur, S[16], S[17], S[18], S[19])
         resume = False
         compute_forces(dt, gravity, clip, pair_table, counters[1], B, E, P, W, S)
-        _i.kick(dt, vel, angmom, quat, force, torque, roll, mass, inertia, omega, omega_dir)
+        kick(dt, vel, angmom, quat, force, torque, roll, mass, inertia, omega, omega_dir)
         counters[0] += 1
         done += 1
     return done, DONE

@@ -93,8 +93,9 @@ def _state(sim):
 @settings(max_examples=4, deadline=None)
 @given(u=seeds)
 def test_results_are_bitwise_identical_on_one_and_two_threads(u):
-    """threads=1 and threads=2 give bitwise identical states (parallel loops write
-    per-contact rows; per-body sums run in a fixed order)."""
+    """threads=1 (the kernels' serial twins, beetdem/_jit.py) and threads=2 (the
+    parallel kernels) give bitwise identical states (parallel loops write per-contact
+    rows; per-body sums run in a fixed order)."""
     bodies, walls = clumps_over_floor(u)
     one = _state(simulate(bodies, walls, GRAVITY, steps=STEPS, threads=1))
     two = _state(simulate(bodies, walls, GRAVITY, steps=STEPS, threads=2))
