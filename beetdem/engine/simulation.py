@@ -29,6 +29,7 @@ from beetdem.engine import integrate as _i
 from beetdem.engine.contact_law import pair_parameter_table
 from beetdem.engine.health import first_non_finite_body, first_nonzero
 from beetdem.engine.neighbours import build_pairs
+from beetdem.engine.probe import N_TRACE
 from beetdem.engine.scene import Scene
 from beetdem.engine.step import NEEDS_CAPACITY, advance, compute_forces
 from beetdem.engine.wall_arrays import pack_walls
@@ -118,6 +119,7 @@ class Simulation:
             raise ValueError(f"threads must lie in 1..{numba.config.NUMBA_NUM_THREADS}, got {threads}")
         numba.set_num_threads(self.threads)
         self._k = step_kernels(self.threads)
+        self._no_trace = np.zeros((0, N_TRACE))
         self._pack_walls(scene)
         self._start()
 
@@ -281,15 +283,32 @@ class Simulation:
         numba.set_num_threads(self.threads)
         self._advance(n_steps)
 
-    def _advance(self, n_steps: int) -> None:
-        """:meth:`advance` with the thread count already set (by :meth:`run`, once per run:
-        the drop test runs ~10,000 one-step chunks)."""
+    def trace(self, n_steps: int, body: int = 0) -> np.ndarray:
+        """Advance by ``n_steps`` steps and return body ``body``'s state after each of them,
+        recorded inside the jitted loop: an array (n_steps, len(TRACE_COLUMNS)), columns
+        :data:`beetdem.engine.probe.TRACE_COLUMNS` (SI).  The state is checked as by
+        :meth:`run` at the end."""
+        if not 0 <= body < len(self.mass):
+            raise ValueError(f"body must lie in 0..{len(self.mass) - 1}, got {body}")
+        rows = np.zeros((max(int(n_steps), 0), N_TRACE))
+        numba.set_num_threads(self.threads)
+        self._advance(n_steps, body, rows)
+        self._check_health()
+        return rows
+
+    def _advance(self, n_steps: int, trace_body: int = -1, trace: np.ndarray | None = None) -> None:
+        """:meth:`advance` with the thread count already set (by :meth:`run`, once per run);
+        ``trace_body`` >= 0 records that body into ``trace`` (:meth:`trace`)."""
         remaining, resume = int(n_steps), False
+        rows = self._no_trace if trace is None else trace
         while remaining > 0:
             B, E, P, W, S = self._tuples()
             done, status = self._k.advance(remaining, resume, self.dt, self._clock,
                                            self.gravity, self.clip_normal, self.skin,
-                                           self.pair_table, self._counters, B, E, P, W, S)
+                                           self.pair_table, self._counters, B, E, P, W, S,
+                                           trace_body, rows)
+            if trace_body >= 0:
+                rows = rows[done:]
             remaining -= done
             resume = False
             if status == NEEDS_CAPACITY:

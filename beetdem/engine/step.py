@@ -21,6 +21,7 @@ from beetdem.engine.contacts import pair_forces, wall_forces
 from beetdem.engine.integrate import element_positions, kick, kick_drift, reduce_forces
 from beetdem.engine.contact_law import P_ROLL, ROLL_EPSD
 from beetdem.engine.neighbours import build_pairs
+from beetdem.engine.probe import record_body
 from beetdem.engine.wall_candidates import build_wall_candidates, mesh_walls_moved
 from beetdem.engine.wall_kernels import update_wall_pose
 
@@ -67,9 +68,12 @@ def _any_epsd(pair_table):
 
 
 @kernel
-def advance(n_steps, resume, dt, clock, gravity, clip, skin, pair_table, counters, B, E, P, W, S):
+def advance(n_steps, resume, dt, clock, gravity, clip, skin, pair_table, counters, B, E, P, W, S,
+            trace_body, trace):
     """Advance up to ``n_steps`` steps.  clock[0] is the time [s]; counters =
-    [steps taken, n_pairs, rebuilds, pairs needed].  Returns (steps done, status)."""
+    [steps taken, n_pairs, rebuilds, pairs needed].  With ``trace_body`` >= 0 each step
+    writes that body's probe into the next row of ``trace`` (engine/probe.py; at least
+    ``n_steps`` rows).  Returns (steps done, status)."""
     (pos, quat, vel, angmom, force, torque, roll, mass, inertia, body_mat, body_elem_start,
      vel_pred, w_half, w_pred, omega, omega_dir, acc) = B
     elem_body, elem_offset, elem_radius, elem_pos, elem_pos_build = E
@@ -104,6 +108,9 @@ def advance(n_steps, resume, dt, clock, gravity, clip, skin, pair_table, counter
         resume = False
         compute_forces(dt, gravity, clip, pair_table, counters[1], B, E, P, W, S)
         kick(dt, vel, angmom, quat, force, torque, roll, mass, inertia, omega, omega_dir)
+        if trace_body >= 0:
+            record_body(trace, done, clock[0], trace_body, pos, vel, body_elem_start, elem_pos,
+                        elem_radius, S[0], S[9], S[5])
         counters[0] += 1
         done += 1
     return done, DONE

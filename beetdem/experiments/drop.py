@@ -53,13 +53,14 @@ import numpy as np
 
 from beetdem.bodies import sphere_template
 from beetdem.engine.scene import Scene
+from beetdem.engine.probe import TRACE_COLUMNS
 from beetdem.engine.simulation import Simulation
 from beetdem.engine.walls import PlaneWall
-from beetdem.experiments.common import (replicate_params, Phase, body_wall_overlap, lowest_point_height, lowest_point_offset,
-                                        perturbed_orientation, run_phases, summarise)
+from beetdem.experiments.common import (lowest_point_offset, perturbed_orientation,
+                                        replicate_params, summarise)
 from beetdem.materials import BEET, BEET_BEET, BEET_STEEL, STEEL, Interaction
 
-__all__ = ["DropParams", "DropResult", "build_scene", "phases", "run_drop", "replicate_params",
+__all__ = ["DropParams", "DropResult", "build_scene", "ImpactTracker", "run_drop", "replicate_params",
            "run_drop_replicates", "ORIENTATIONS", "uniform_random_quaternion",
            "volume_equivalent_radius"]
 
@@ -178,10 +179,13 @@ def build_scene(p: DropParams) -> Scene:
     return scene
 
 
-class ImpactTracker:
-    """Observer (every step) and stop rule of the impact and rebound phases."""
+TRACE_CHUNK = 2000
+"""Steps per :meth:`Simulation.trace` call (the run overshoots its stop by less than this)."""
 
-    every = 1
+
+class ImpactTracker:
+    """The impact and rebound state machine, fed with the body's per-step trace
+    (:mod:`beetdem.engine.probe`: the state at the end of every step)."""
 
     def __init__(self):
         self.state = "fall"
@@ -191,51 +195,68 @@ class ImpactTracker:
         self.peak_overlap = self.peak_force = 0.0
         self.peak_contacts = 0
         self.max_height = -math.inf
+        self.stop_time = math.nan
 
-    def __call__(self, sim) -> None:
-        vz = float(sim.vel[0, 2])
-        touching = int(sim.slot_n.sum()) > 0
+    def update(self, t, vz, contacts, overlap, force_z, lowest) -> None:
+        """One step: time [s], v_z of the centre of mass [m/s], element–plate contacts,
+        largest overlap [m], plate force on the body along z [N], lowest-point height [m]."""
+        touching = contacts > 0
         if self.state == "fall":
             if touching:
-                self.state, self.t_contact, self.impact_speed = "impact", sim.time, -self.prev_vz
+                self.state, self.t_contact, self.impact_speed = "impact", t, -self.prev_vz
         elif self.state == "impact":
             if not touching and vz > 0:
-                self.state, self.t_sep, self.rebound_speed = "flight", sim.time, vz
+                self.state, self.t_sep, self.rebound_speed = "flight", t, vz
                 self.max_height = -math.inf
         elif self.state == "flight":
             if touching:
                 self.state = "done" if vz <= 0 else "impact"
         if self.state == "impact":
-            self.peak_force = max(self.peak_force, -float(sim.wall_force(0)[2]))
-            self.peak_overlap = max(self.peak_overlap, body_wall_overlap(sim))
-            self.peak_contacts = max(self.peak_contacts, int(sim.slot_n.sum()))
+            self.peak_force = max(self.peak_force, force_z)
+            self.peak_overlap = max(self.peak_overlap, overlap)
+            self.peak_contacts = max(self.peak_contacts, int(contacts))
         if self.state == "flight":
-            self.max_height = max(self.max_height, lowest_point_height(sim))
+            self.max_height = max(self.max_height, lowest)
         self.prev_vz = vz
+        if self.state == "done":
+            self.stop_time = t
 
-    def done(self, sim) -> bool:
+    def feed(self, rows) -> bool:
+        """Update with trace rows in order until done; True once done."""
+        c = {name: k for k, name in enumerate(TRACE_COLUMNS)}
+        cols = (c["time"], c["vz"], c["wall_contacts"], c["max_wall_overlap"], c["wall_fz"],
+                c["lowest_z"])
+        for row in rows[:, cols].tolist():
+            self.update(*row)
+            if self.state == "done":
+                return True
+        return False
+
+    def done(self) -> bool:
         return self.state == "done"
 
 
-def phases(p: DropParams, tracker: ImpactTracker) -> list[Phase]:
-    """fall → first impact → rebound flight, one stop rule: the next downward contact."""
-    return [Phase("fall, impact and rebound flight", p.max_duration, stop=tracker.done,
-                  check_every=1, observers=(tracker,))]
+PHASE = "fall, impact and rebound flight"
+"""The drop's one phase; its stop rule is the next contact that begins moving down."""
 
 
 def run_drop(p: DropParams = DropParams()) -> DropResult:
     """Run one drop; RuntimeError if the body never rebounds and comes down again in time."""
     sim = Simulation(build_scene(p), dt=p.dt, dt_fraction=p.dt_fraction, threads=1)
     tracker = ImpactTracker()
-    run_phases(sim, phases(p, tracker))
+    n_max = int(round(p.max_duration / sim.dt))
+    while not tracker.done():
+        if sim.step_count >= n_max:
+            raise RuntimeError(f"phase {PHASE!r}: stop rule did not fire within "
+                               f"{p.max_duration} s (t = {sim.time:.4g} s)")
+        tracker.feed(sim.trace(min(TRACE_CHUNK, n_max - sim.step_count)))
     h1 = tracker.max_height
     return DropResult(height=p.height, rebound_height=h1, restitution_eq1=math.sqrt(max(h1, 0.0) / p.height),
                       impact_speed=tracker.impact_speed, rebound_speed=tracker.rebound_speed,
                       contact_duration=tracker.t_sep - tracker.t_contact,
                       peak_overlap=tracker.peak_overlap, peak_normal_force=tracker.peak_force,
                       peak_contacts=tracker.peak_contacts,
-                      dt=sim.dt, seed=p.seed, sim_time=sim.time)
-
+                      dt=sim.dt, seed=p.seed, sim_time=tracker.stop_time)
 
 
 def run_drop_replicates(p: DropParams, n: int):
