@@ -16,6 +16,10 @@ and a serial re-implementation of nothing: the engine is not edited here.
 Usage::
 
     python3 bench/profile_step.py /tmp/pile/settled_10000.txt --threads 1 --steps 300
+    python3 bench/profile_step.py --repose quick --lift-seconds 3 --steps 300
+
+The kernels timed are those the Simulation runs (for a small one-thread scene the
+serial twins, ``beetdem._jit.serial``).
 """
 
 from __future__ import annotations
@@ -34,18 +38,53 @@ import _beetdem_pile as bp  # noqa: E402
 
 
 def profile(xyzr: np.ndarray, threads: int, steps: int, settle: int) -> dict:
+    """Profile the settled sphere pile of ``xyzr`` (the pile benchmark's scene)."""
+    from beetdem.engine.simulation import Simulation
+
+    sim = Simulation(bp.pile_scene(xyzr), dt=bp.DT, skin=bp.SKIN, threads=threads)
+    sim.advance(1 + settle)
+    return profile_simulation(sim, threads, steps)
+
+
+def repose_mid_lift(fidelity: str, lift_seconds: float):
+    """A cylinder-lifting scene (``beetdem.experiments.repose``, paper beet–beet values)
+    settled and lifted for ``lift_seconds`` [s] — beets flowing out under the rising
+    cylinder, the phase that costs most of a repose run — on one thread."""
+    from beetdem.engine.simulation import Simulation
+    from beetdem.experiments import repose
+    from beetdem.experiments.phases import run_phase
+
+    params = repose.repose_params(fidelity)
+    scene, cyl, _ = repose.build_scene(params)
+    sim = Simulation(scene, dt_fraction=params.dt_fraction, threads=1)
+    run_phase(sim, repose.repose_phases(params, 0.0)[0])
+    repose.start_wall_motion_now(sim, cyl, (0.0, 0.0, params.lift_speed), 100.0)
+    sim.run(lift_seconds)
+    return sim
+
+
+def profile_simulation(sim, threads: int, steps: int) -> dict:
+    """Time each kernel of ``steps`` steps of ``sim`` called one by one, then the fused loop."""
     import numba
 
     from beetdem.engine import contacts as _c
     from beetdem.engine import integrate as _i
     from beetdem.engine.neighbours import build_pairs
-    from beetdem.engine.simulation import Simulation
     from beetdem.engine.step import _any_epsd
     from beetdem.engine.wall_candidates import build_wall_candidates
     from beetdem.engine.wall_kernels import update_wall_pose
 
-    sim = Simulation(bp.pile_scene(xyzr), dt=bp.DT, skin=bp.SKIN, threads=threads)
-    sim.advance(1 + settle)
+    from beetdem._jit import serial
+
+    from beetdem.engine.step import advance
+
+    # the kernels the Simulation itself calls (small one-thread scenes: the serial twins)
+    pick = serial if sim._k.advance is not advance else (lambda k: k)
+    kick_drift, element_positions, kick = (pick(k) for k in (_i.kick_drift, _i.element_positions,
+                                                             _i.kick))
+    pair_forces, wall_forces, reduce_forces = (pick(k) for k in (_c.pair_forces, _c.wall_forces,
+                                                                 _i.reduce_forces))
+    build_pairs, build_wall_candidates = pick(build_pairs), pick(build_wall_candidates)
     numba.set_num_threads(threads)
     dt, g, clip, table = sim.dt, sim.gravity, sim.clip_normal, sim.pair_table
     contact_torques = bool(_any_epsd(table))   # as step.compute_forces passes it
@@ -67,14 +106,14 @@ def profile(xyzr: np.ndarray, threads: int, steps: int, settle: int) -> dict:
          slot_roll, slot_delta, slot_energy, cand_f, cand_i, new_f, new_i, overflow, wc_n, wc_wall,
          wc_tri, wc_tau, mesh_speed) = S
         t = pc()
-        _i.kick_drift(dt, pos, quat, vel, angmom, force, torque, roll, mass, inertia,
+        kick_drift(dt, pos, quat, vel, angmom, force, torque, roll, mass, inertia,
                       vel_pred, w_half, w_pred, omega_dir)
         t1 = pc(); acc["kick_drift"] += t1 - t; t = t1  # noqa: E702
         sim._clock[0] += dt
         update_wall_pose(sim._clock[0], kind, geom_ref, motion, tri_start, tri_ref, geom_cur,
                          kin, tri_cur)
         t1 = pc(); acc["update_wall_pose"] += t1 - t; t = t1  # noqa: E702
-        n_far = _i.element_positions(pos, quat, elem_body, elem_offset, elem_pos,
+        n_far = element_positions(pos, quat, elem_body, elem_offset, elem_pos,
                                      elem_pos_build, 0.5 * sim.skin)
         t1 = pc(); acc["element_positions"] += t1 - t; t = t1  # noqa: E702
         if n_far > 0:
@@ -90,22 +129,22 @@ def profile(xyzr: np.ndarray, threads: int, steps: int, settle: int) -> dict:
             rebuilds += 1
         t1 = pc(); acc["build_pairs"] += t1 - t; t = t1  # noqa: E702
         n_pairs = sim._counters[1]
-        _c.pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, vel,
+        pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, vel,
                        vel_pred, w_half, w_pred, mass, inertia, body_mat, table, clip, dt, hist,
                        rhist, p_force, p_torque, p_cp, p_roll, p_delta, p_energy)
         t1 = pc(); acc["pair_forces"] += t1 - t; t = t1  # noqa: E702
-        _c.wall_forces(elem_pos, elem_radius, elem_body, pos, vel, vel_pred, w_half, w_pred, mass,
+        wall_forces(elem_pos, elem_radius, elem_body, pos, vel, vel_pred, w_half, w_pred, mass,
                        inertia, body_mat, table, clip, dt, kind, wmat, geom_cur, kin, tri_start,
                        tri_cur, tri_vert, tri_edge, tri_key, edge_tris, edge_verts, edge_key,
                        vert_key, vert_tri_start, vert_tris, slot_n, slot_key, slot_wall, slot_hist,
                        slot_rhist, slot_force, slot_torque, slot_cp, slot_roll, slot_delta,
                        slot_energy, cand_f, cand_i, new_f, new_i, overflow, wc_n, wc_wall, wc_tri)
         t1 = pc(); acc["wall_forces"] += t1 - t; t = t1  # noqa: E702
-        _i.reduce_forces(body_elem_start, pos, mass, g, row_start, col_start, col_pair,
+        reduce_forces(body_elem_start, pos, mass, g, row_start, col_start, col_pair,
                          p_force, p_torque, p_cp, p_roll, slot_n, slot_force, slot_torque, slot_cp,
                          slot_roll, force, torque, roll, acc_b, contact_torques)
         t1 = pc(); acc["reduce_forces"] += t1 - t; t = t1  # noqa: E702
-        _i.kick(dt, vel, angmom, quat, force, torque, roll, mass, inertia, omega, omega_dir)
+        kick(dt, vel, angmom, quat, force, torque, roll, mass, inertia, omega, omega_dir)
         t1 = pc(); acc["kick"] += t1 - t  # noqa: E702
         sim._counters[0] += 1
     # Python dispatch cost of one kernel call with many arguments, measured on a no-op-sized call
@@ -144,7 +183,11 @@ def profile(xyzr: np.ndarray, threads: int, steps: int, settle: int) -> dict:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("pile", help="x y z r file (e.g. settled_10000.txt of pile_benchmark.py)")
+    p.add_argument("pile", nargs="?", help="x y z r file (e.g. settled_10000.txt of pile_benchmark.py)")
+    p.add_argument("--repose", choices=("quick", "full"),
+                   help="profile a cylinder-lifting scene of this fidelity mid-lift instead of a pile")
+    p.add_argument("--lift-seconds", type=float, default=3.0,
+                   help="simulated lift before profiling a --repose scene [s] (3)")
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--steps", type=int, default=300)
     p.add_argument("--settle", type=int, default=200)
@@ -152,7 +195,14 @@ def main(argv=None) -> int:
     a = p.parse_args(argv)
     if a.steps <= 0 or a.threads <= 0 or a.settle < 0:
         p.error("--steps and --threads must be positive, --settle >= 0")
-    rec = profile(bp.read_xyzr(a.pile), a.threads, a.steps, a.settle)
+    if (a.pile is None) == (a.repose is None):
+        p.error("give a pile file or --repose, not both")
+    if a.repose:
+        if a.threads != 1:
+            p.error("--repose scenes run on one thread, as the experiments do")
+        rec = profile_simulation(repose_mid_lift(a.repose, a.lift_seconds), 1, a.steps)
+    else:
+        rec = profile(bp.read_xyzr(a.pile), a.threads, a.steps, a.settle)
     if a.json:
         print(json.dumps(rec, indent=1))
         return 0
