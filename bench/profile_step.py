@@ -71,7 +71,7 @@ def profile_simulation(sim, threads: int, steps: int) -> dict:
     from beetdem.engine import integrate as _i
     from beetdem.engine.neighbours import build_pairs
     from beetdem.engine.step import _any_epsd
-    from beetdem.engine.wall_candidates import build_wall_candidates
+    from beetdem.engine.wall_candidates import build_wall_candidates, walls_moved
     from beetdem.engine.wall_kernels import update_wall_pose
 
     from beetdem._jit import serial
@@ -104,7 +104,7 @@ def profile_simulation(sim, threads: int, steps: int) -> dict:
          edge_verts, edge_key, vert_key, vert_tri_start, vert_tris, geom_cur, kin, tri_cur) = W
         (slot_n, slot_key, slot_wall, slot_hist, slot_rhist, slot_force, slot_torque, slot_cp,
          slot_roll, slot_delta, slot_energy, cand_f, cand_i, new_f, new_i, overflow, wc_n, wc_wall,
-         wc_tri, wc_tau, mesh_speed) = S
+         wc_tri, wc_tau, wall_speed) = S
         t = pc()
         kick_drift(dt, pos, quat, vel, angmom, force, torque, roll, mass, inertia,
                       vel_pred, w_half, w_pred, omega_dir)
@@ -125,8 +125,13 @@ def profile_simulation(sim, threads: int, steps: int) -> dict:
             sim._counters[2] += 1
             elem_pos_build[:, :] = elem_pos
             build_wall_candidates(sim._clock[0], elem_pos, elem_radius, sim.skin, kind, geom_cur,
-                                  motion, tri_start, tri_cur, wc_n, wc_wall, wc_tri, wc_tau)
+                                  motion, tri_start, tri_cur, wc_n, wc_wall, wc_tri, wc_tau,
+                                  wall_speed)
             rebuilds += 1
+        elif walls_moved(sim._clock[0], motion, wall_speed, wc_tau, 0.5 * sim.skin):
+            build_wall_candidates(sim._clock[0], elem_pos_build, elem_radius, sim.skin, kind,
+                                  geom_cur, motion, tri_start, tri_cur, wc_n, wc_wall, wc_tri,
+                                  wc_tau, wall_speed)
         t1 = pc(); acc["build_pairs"] += t1 - t; t = t1  # noqa: E702
         n_pairs = sim._counters[1]
         pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, vel,

@@ -34,7 +34,7 @@ from beetdem.engine.scene import Scene
 from beetdem.engine.step import NEEDS_CAPACITY, advance, compute_forces
 from beetdem.engine.wall_arrays import pack_walls
 from beetdem.engine.wall_candidates import (MAX_WALL_CANDIDATES, build_wall_candidates,
-                                            mesh_speed_bounds)
+                                            wall_speed_bounds)
 from beetdem.engine.wall_kernels import update_wall_pose
 from beetdem.materials import rayleigh_time
 
@@ -189,7 +189,7 @@ class Simulation:
         self._wc_wall = np.zeros((ne, MAX_WALL_CANDIDATES), np.int64)
         self._wc_tri = np.zeros((ne, MAX_WALL_CANDIDATES), np.int64)
         self._wc_tau = np.zeros(len(w.kind))
-        self._mesh_speed = mesh_speed_bounds(w.kind, w.motion, w.tri_start, w.tri_ref)
+        self._wall_speed = wall_speed_bounds(w.kind, w.motion, w.tri_start, w.tri_ref)
 
     # ---- one step -----------------------------------------------------------------------
     def _tuples(self):
@@ -207,7 +207,7 @@ class Simulation:
         S = (self.slot_n, self.slot_key, self.slot_wall, self.slot_hist, self.slot_rhist,
              self.slot_force, self.slot_torque, self.slot_cp, self.slot_roll, self.slot_delta,
              self.slot_energy, self._cand_f, self._cand_i, self._new_f, self._new_i, self._overflow,
-             self._wc_n, self._wc_wall, self._wc_tri, self._wc_tau, self._mesh_speed)
+             self._wc_n, self._wc_wall, self._wc_tri, self._wc_tau, self._wall_speed)
         return B, E, P, W, S
 
     def _update_walls(self) -> None:
@@ -240,11 +240,41 @@ class Simulation:
         self._counters[1] = n
         self._counters[2] += 1
         self.elem_pos_build[:] = self.elem_pos
+        self._build_wall_candidates()
+
+    def _build_wall_candidates(self) -> None:
         w = self.walls
-        self._k.build_wall_candidates(self.time, self.elem_pos, self.elem_radius, self.skin,
+        self._k.build_wall_candidates(self.time, self.elem_pos_build, self.elem_radius, self.skin,
                                       w.kind, self.wall_geom_cur, w.motion, w.tri_start,
                                       self.tri_cur, self._wc_n, self._wc_wall, self._wc_tri,
-                                      self._wc_tau)
+                                      self._wc_tau, self._wall_speed)
+
+    def set_wall_motion(self, wall: int, velocity=None, start: float | None = None,
+                        stop: float | None = None) -> None:
+        """Reschedule wall ``wall``'s prescribed motion during a run: its translation
+        ``velocity`` [m/s] and its active interval ``start``–``stop`` [s, absolute time]
+        (omitted fields keep their values; the angular velocity and pivot stay as built).
+        The wall-speed bounds and the wall candidate lists are refreshed, so the lists stay
+        complete (engine/wall_candidates.py)."""
+        if not 0 <= wall < len(self.walls.kind):
+            raise ValueError(f"wall must lie in 0..{len(self.walls.kind) - 1}, got {wall}")
+        row = self.walls.motion[wall]
+        new = row.copy()
+        if velocity is not None:
+            v = np.asarray(velocity, dtype=np.float64).reshape(3)
+            if not np.all(np.isfinite(v)):
+                raise ValueError(f"wall velocity must be finite, got {v}")
+            new[0:3] = v
+        if start is not None:
+            new[9] = float(start)
+        if stop is not None:
+            new[10] = float(stop)
+        if not new[10] >= new[9]:
+            raise ValueError(f"motion stop ({new[10]} s) must not precede start ({new[9]} s)")
+        row[:] = new
+        w = self.walls
+        self._wall_speed[:] = wall_speed_bounds(w.kind, w.motion, w.tri_start, w.tri_ref)
+        self._build_wall_candidates()
 
     def _start(self) -> None:
         ne = len(self.elem_radius)

@@ -5,7 +5,7 @@ Order of one step (see ARCHITECTURE.md):
 2. t += dt; wall poses from their prescribed motions;
 3. element world positions; the neighbour list and the per-element wall
    candidates are rebuilt if any element moved more than half the skin since the
-   last build (the wall candidates alone if a moving mesh may have);
+   last build (the wall candidates alone if a listed moving wall may have);
 4. element–element and element–wall contact forces (history updated);
 5. per-body reduction of forces and torques in a fixed order, plus gravity;
 6. second half kick.
@@ -22,7 +22,7 @@ from beetdem.engine.integrate import element_positions, kick, kick_drift, reduce
 from beetdem.engine.contact_law import P_ROLL, ROLL_EPSD
 from beetdem.engine.neighbours import build_pairs
 from beetdem.engine.probe import record_body
-from beetdem.engine.wall_candidates import build_wall_candidates, mesh_walls_moved
+from beetdem.engine.wall_candidates import build_wall_candidates, walls_moved
 from beetdem.engine.wall_kernels import update_wall_pose
 
 DONE, NEEDS_CAPACITY = 0, 1
@@ -40,7 +40,7 @@ def compute_forces(dt, gravity, clip, pair_table, n_pairs, B, E, P, W, S):
      edge_verts, edge_key, vert_key, vert_tri_start, vert_tris, geom_cur, kin, tri_cur) = W
     (slot_n, slot_key, slot_wall, slot_hist, slot_rhist, slot_force, slot_torque, slot_cp,
      slot_roll, slot_delta, slot_energy, cand_f, cand_i, new_f, new_i, overflow, wc_n, wc_wall,
-     wc_tri, wc_tau, mesh_speed) = S
+     wc_tri, wc_tau, wall_speed) = S
     pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, vel, vel_pred,
                 w_half, w_pred, mass, inertia, body_mat, pair_table, clip, dt, hist, rhist,
                 p_force, p_torque, p_cp, p_roll, p_delta, p_energy)
@@ -101,10 +101,11 @@ def advance(n_steps, resume, dt, clock, gravity, clip, skin, pair_table, counter
                 counters[2] += 1
                 elem_pos_build[:, :] = elem_pos
                 build_wall_candidates(clock[0], elem_pos, elem_radius, skin, kind, geom_cur, motion,
-                                      tri_start, tri_cur, S[16], S[17], S[18], S[19])
-            elif mesh_walls_moved(clock[0], motion, S[20], S[19], 0.5 * skin):
-                build_wall_candidates(clock[0], elem_pos, elem_radius, skin, kind, geom_cur, motion,
-                                      tri_start, tri_cur, S[16], S[17], S[18], S[19])
+                                      tri_start, tri_cur, S[16], S[17], S[18], S[19], S[20])
+            elif walls_moved(clock[0], motion, S[20], S[19], 0.5 * skin):
+                build_wall_candidates(clock[0], elem_pos_build, elem_radius, skin, kind, geom_cur,
+                                      motion, tri_start, tri_cur, S[16], S[17], S[18], S[19],
+                                      S[20])
         resume = False
         compute_forces(dt, gravity, clip, pair_table, counters[1], B, E, P, W, S)
         kick(dt, vel, angmom, quat, force, torque, roll, mass, inertia, omega, omega_dir)

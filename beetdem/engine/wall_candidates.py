@@ -1,19 +1,25 @@
 """Per-element wall candidates, built with the neighbour list (Verlet skin for walls).
 
 At every neighbour-list rebuild each element gets the list of wall features it
-could touch before the next rebuild: a static plane or cylinder whose surface
-lies within r + skin of the element's centre, every triangle of a mesh (static
-or moving) within r + skin, and every moving plane or cylinder whole (an
-infinite rotating plane can sweep any distance, so it is tested in full each
-step, as before).  Between rebuilds no element moves more than half the skin
-(:func:`beetdem.engine.integrate.element_positions` triggers the rebuild), and
-no point of a moving mesh more than half the skin either: its displacement since
-the lists were built is bounded by Δτ·(|v| + |ω| max|x0 − pivot|)
-(:func:`mesh_walls_moved`), and the lists alone are rebuilt when that bound
-exceeds skin/2.  So the list holds every contact
-:func:`beetdem.engine.contacts.wall_forces` can find; the contacts themselves are
-computed exactly as without the list, in the same order (walls ascending,
-triangles ascending), so results are unchanged.
+could touch before the next rebuild: a plane or cylinder whose surface lies within
+r + skin of the element's centre, every triangle of a mesh within r + skin, and a
+rotating plane or cylinder whole (an infinite rotating plane can sweep any
+distance, so it is tested in full each step).  Between rebuilds no element moves
+more than half the skin from where it was at the neighbour build
+(:func:`beetdem.engine.integrate.element_positions` triggers the rebuild), and no
+point of a listed moving wall — a mesh, or a plane or cylinder in pure translation —
+more than half the skin either: its displacement since the lists were built is
+bounded by Δτ·(|v| + |ω| max|x0 − pivot|) (:func:`wall_speed_bounds`,
+:func:`walls_moved`), and the lists alone are rebuilt, from the element positions
+of the neighbour build, when that bound exceeds skin/2.  So the relative motion of
+an element and a listed feature stays below the skin, and the list holds every
+contact :func:`beetdem.engine.contacts.wall_forces` can find; the contacts
+themselves are computed exactly as without the list, in the same order (walls
+ascending, triangles ascending), so results are unchanged.
+
+A wall's motion rewritten during a run must go through
+:meth:`beetdem.engine.simulation.Simulation.set_wall_motion`, which refreshes the
+bounds and the lists.
 
 Storage: ``wc_n[e]`` entries in ``wc_wall[e, :]`` (wall index) and
 ``wc_tri[e, :]`` (triangle index, or −1 for a whole wall).  An element with
@@ -29,15 +35,6 @@ from beetdem.engine.walls import WALL_MESH, WALL_PLANE
 
 MAX_WALL_CANDIDATES = 32
 ALL_WALLS = -1
-
-
-@kernel
-def wall_is_moving(motion, w):
-    """True if wall w has a prescribed velocity or angular velocity (at any time)."""
-    for c in range(6):
-        if motion[w, c] != 0.0:
-            return True
-    return False
 
 
 @kernel
@@ -63,34 +60,40 @@ def _active_time(t, motion, w):
     return min(max(t, motion[w, 9]), motion[w, 10]) - motion[w, 9]
 
 
-def mesh_speed_bounds(kind, motion, tri_start, tri_ref):
-    """Upper bound of the speed of any point of each mesh wall [m/s]: |v| + |ω|·max|x0 − pivot|
-    over its reference vertices (0 for static meshes and for other walls).  Set-up, numpy."""
+def wall_speed_bounds(kind, motion, tri_start, tri_ref):
+    """Upper bound of the speed of any point of each wall [m/s] (set-up, numpy): for a mesh
+    |v| + |ω|·max|x0 − pivot| over its reference vertices; for a plane or cylinder |v| in
+    pure translation and ``inf`` when it rotates (tested whole); 0 for a static wall."""
     import numpy as np
     out = np.zeros(len(kind))
     for w in range(len(kind)):
-        if kind[w] != WALL_MESH or not np.any(motion[w, :6]):
+        v, om = np.linalg.norm(motion[w, 0:3]), np.linalg.norm(motion[w, 3:6])
+        if kind[w] != WALL_MESH:
+            out[w] = np.inf if om > 0 else v
             continue
         verts = tri_ref[tri_start[w]:tri_start[w + 1]].reshape(-1, 3)
         arm = np.linalg.norm(verts - motion[w, 6:9], axis=1).max() if len(verts) else 0.0
-        out[w] = np.linalg.norm(motion[w, 0:3]) + np.linalg.norm(motion[w, 3:6]) * arm
+        out[w] = v + om * arm
     return out
 
 
 @kernel
-def mesh_walls_moved(t, motion, speed_bound, wc_tau, limit):
-    """True if some moving mesh may have moved more than ``limit`` [m] since the lists were built."""
+def walls_moved(t, motion, speed_bound, wc_tau, limit):
+    """True if some listed moving wall may have moved more than ``limit`` [m] since the
+    lists were built."""
     for w in range(speed_bound.shape[0]):
-        if speed_bound[w] > 0.0 and (_active_time(t, motion, w) - wc_tau[w]) * speed_bound[w] > limit:
+        if (0.0 < speed_bound[w] < math.inf
+                and (_active_time(t, motion, w) - wc_tau[w]) * speed_bound[w] > limit):
             return True
     return False
 
 
 @kernel(parallel=True)
 def build_wall_candidates(t, elem_pos, elem_radius, skin, wall_kind, geom_cur, motion, tri_start,
-                          tri_cur, wc_n, wc_wall, wc_tri, wc_tau):
-    """Fill the candidate lists of every element (see the module docstring) at time t [s];
-    wc_tau[w] records each wall's active motion time at this build."""
+                          tri_cur, wc_n, wc_wall, wc_tri, wc_tau, speed_bound):
+    """Fill the candidate lists of every element (see the module docstring) at time t [s]
+    from ``elem_pos`` (the positions of the last neighbour build); wc_tau[w] records each
+    wall's active motion time at this build."""
     for w in range(wall_kind.shape[0]):
         wc_tau[w] = _active_time(t, motion, w)
     cap = wc_wall.shape[1]
@@ -100,7 +103,7 @@ def build_wall_candidates(t, elem_pos, elem_radius, skin, wall_kind, geom_cur, m
         n = 0
         for w in range(wall_kind.shape[0]):
             kind = wall_kind[w]
-            if kind != WALL_MESH and wall_is_moving(motion, w):
+            if kind != WALL_MESH and speed_bound[w] == math.inf:
                 if n < cap:
                     wc_wall[e, n] = w
                     wc_tri[e, n] = ALL_WALLS

@@ -228,20 +228,17 @@ def start_wall_motion_now(sim: Simulation, wall: int, velocity, duration: float)
     The engine's :class:`~beetdem.engine.walls.Motion` is scheduled in absolute
     time at scene build; a lift that starts when the fill has settled (a stop
     rule, not a fixed time) is scheduled here by rewriting that wall's packed
-    motion row (velocity, start, stop) — the row the step reads at every step.
+    motion row (velocity, start, stop) through :meth:`Simulation.set_wall_motion`.
     """
     row = sim.walls.motion[wall]
     if np.any(row[0:6] != 0.0) and row[9] < sim.time:
         raise ValueError(f"wall {wall} already moved; cannot reschedule its motion")
-    row[0:3] = np.asarray(velocity, dtype=np.float64)
-    row[9] = sim.time
-    row[10] = sim.time + float(duration)
+    sim.set_wall_motion(wall, velocity=velocity, start=sim.time, stop=sim.time + float(duration))
 
 
 def stop_wall_motion_now(sim: Simulation, wall: int) -> None:
     """End the scheduled motion of wall ``wall`` at the current time (it stays where it is)."""
-    row = sim.walls.motion[wall]
-    row[10] = min(row[10], sim.time)
+    sim.set_wall_motion(wall, stop=min(sim.walls.motion[wall, 10], sim.time))
 
 
 def beet_top(sim: Simulation) -> float:

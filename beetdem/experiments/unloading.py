@@ -138,8 +138,7 @@ def run_unloading(params: UnloadingParams, progress: bool = False) -> ReposeResu
     sim = Simulation(scene, dt_fraction=params.dt_fraction, threads=1)
     fill_phase, release, pile = unloading_phases(params)
     records = [run_phase(sim, fill_phase)]
-    row = sim.walls.motion[door]
-    row[9], row[10] = sim.time, sim.time + release.max_duration   # open the door now
+    sim.set_wall_motion(door, start=sim.time, stop=sim.time + release.max_duration)  # open the door now
     records.append(run_phase(sim, release))
     records.append(run_phase(sim, pile))
     if progress:

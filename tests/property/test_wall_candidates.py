@@ -95,3 +95,61 @@ def test_the_wall_candidate_scene_has_wall_contacts_to_compare():
     """The explicit example above is not vacuous: 6 element–wall contacts at step 2000."""
     _, listed, full = _listed_and_full(0, 2000)
     assert np.asarray(full[0]).sum() > 0 and np.asarray(listed[0]).sum() == np.asarray(full[0]).sum()
+
+
+def _rescheduled_press(seed):
+    """Spheres resting on a floor; a plane above them, static as built, is then set to
+    press down on them with Simulation.set_wall_motion (the path of the lifted cylinder
+    and the unloading door, whose motions are scheduled during the run)."""
+    from beetdem.engine.simulation import Simulation
+    rng = np.random.default_rng(seed)
+    sc = build_scene([], [], (0.0, 0.0, -9.81))
+    for k in range(6):
+        sc.add_body(sphere(rng.uniform(0.02, 0.04)), (0.1 * k - 0.25, rng.uniform(-0.05, 0.05), 0.045))
+    sc.add_wall(PlaneWall(point=(0, 0, 0.0)))
+    press = sc.add_wall(PlaneWall(point=(0, 0, 0.12), normal=(0, 0, -1)))
+    return Simulation(sc, threads=1), press
+
+
+@settings(max_examples=3, deadline=None)
+@given(seed=st.integers(0, 2**31))
+def test_a_wall_set_moving_during_the_run_keeps_complete_lists(seed):
+    sim, press = _rescheduled_press(seed)
+    sim.advance(200)
+    sim.set_wall_motion(press, velocity=(0.0, 0.0, -0.4), start=sim.time, stop=sim.time + 1.0)
+    sim.advance(800)                                 # 0.2 s: the plane has reached the spheres
+    S = sim._tuples()[4]
+    listed = _wall_call(sim, copy.deepcopy(S))
+    full = list(copy.deepcopy(S))
+    full[16][:] = -1
+    full = _wall_call(sim, full)
+    for a, b in zip(listed[:11], full[:11]):
+        np.testing.assert_array_equal(a, b)
+    assert (sim.slot_wall[sim.slot_n > 0] == press).any(), "the press must touch a sphere"
+
+
+def test_wall_speed_bounds_list_translating_walls_and_test_rotating_ones_whole():
+    from beetdem.engine.wall_arrays import pack_walls
+    from beetdem.engine.wall_candidates import wall_speed_bounds
+    walls = [PlaneWall(), PlaneWall(motion=Motion(velocity=(0.3, 0.4, 0.0))),
+             PlaneWall(motion=Motion(angular_velocity=(0.0, 0.1, 0.0))),
+             CylinderWall(base=(0, 0, 0), axis=(0, 0, 1), radius=0.2, height=0.3,
+                          motion=Motion(velocity=(0.0, 0.0, 0.05))),
+             rectangle((0, 0, 0), (0, 0, 1), (1, 0, 0), 0.6, 0.6,
+                       motion=Motion(angular_velocity=(0.0, 2.0, 0.0), pivot=(0.3, 0.0, 0.0)))]
+    w = pack_walls(walls, {"steel": 0})
+    bounds = wall_speed_bounds(w.kind, w.motion, w.tri_start, w.tri_ref)
+    np.testing.assert_allclose(bounds[:2], [0.0, 0.5])
+    assert bounds[2] == np.inf
+    assert bounds[3] == pytest.approx(0.05)
+    assert bounds[4] == pytest.approx(2.0 * np.hypot(0.6, 0.3))   # the far corner from the pivot
+
+
+def test_set_wall_motion_refuses_bad_input():
+    sim, press = _rescheduled_press(0)
+    with pytest.raises(ValueError, match="wall must lie in 0..1, got 5"):
+        sim.set_wall_motion(5, velocity=(0, 0, 1))
+    with pytest.raises(ValueError, match="must not precede start"):
+        sim.set_wall_motion(press, start=2.0, stop=1.0)
+    with pytest.raises(ValueError, match="velocity must be finite"):
+        sim.set_wall_motion(press, velocity=(0, float("nan"), 0))
