@@ -21,6 +21,18 @@ The pile's angle is measured as in the cylinder-lifting test (beets left in the
 container, an arch over the opening, are counted and left out).  This is an
 independent check of the calibrated beet–beet parameters: nothing is tuned to
 its measured value (31.76°).
+
+Default design (``full``): **1000 beets in a 0.65 m container, released 0.8 m above a
+steel floor, door 0.5 m/s** — candidate U4 of the third unloading study (NOTES.md,
+"Third unloading study", declared before its runs), the first candidate whose heap
+met the declared pile rule (height >= 3 beet diameters, at most 10 % lone beets, no
+beet left in the container; mean of seeds 0–2).  The earlier design, 250 beets in a
+0.45 m container (which formed no pile by that rule), stays reachable:
+``unloading_params("full", **SMALL_DESIGN)``.  The ``quick`` fidelity (150 beets,
+0.40 m) was not part of the study and was never checked against the rule.
+Caveat: the study's criterion (iii) failed — with 1400 beets instead of 1000 the
+angle rose by 3.9° (2·SE 0.9°), so this design's angle still depends on the number
+of beets; it is a pile by the shape rule, not a converged unloading angle.
 """
 
 from __future__ import annotations
@@ -53,12 +65,15 @@ NOT_SCHEDULED = 1e9
 @dataclass(frozen=True)
 class UnloadingParams:
     """Inputs of one unloading run (SI units).  The paper gives neither the container
-    nor the height; these are beetdem's choices (NOTES.md, "Beet–beet experiments")."""
+    nor the height nor the number of beets; these are beetdem's choices (NOTES.md,
+    "Beet–beet experiments": the defaults are candidate U4 of the third unloading
+    study, the first that formed a pile by the declared rule; the earlier 250-beet
+    design is :data:`SMALL_DESIGN`)."""
 
     beet_beet: Interaction = BEET_BEET
     beet_steel: Interaction = BEET_STEEL
-    n_beets: int = 250
-    container_radius: float = 0.45       # [m]
+    n_beets: int = 1000                  # third unloading study, U4 (was 250: SMALL_DESIGN)
+    container_radius: float = 0.65       # [m] U4 (was 0.45 m: a 1000-beet column would be ~2.8 m)
     release_height: float = 0.80         # [m] container bottom above the floor
     door_speed: float = 0.5              # [m/s] the bottom plate slides open at this speed
     floor: str = "steel"                 # FLOORS: the floor's material (NOTES.md, unloading study)
@@ -88,10 +103,16 @@ class UnloadingParams:
             raise ValueError(f"cylinder_wall must be one of {CYLINDER_WALLS}, got {self.cylinder_wall!r}")
 
 
+SMALL_DESIGN = dict(n_beets=250, container_radius=0.45, release_height=0.80, floor="steel")
+"""The design before the third unloading study (the full default until then): 250 beets,
+0.45 m container, 0.8 m above steel.  By the declared rule it forms no pile (2.9 beet
+diameters high, 22 % lone beets; NOTES.md, unloading study); kept for comparison:
+``unloading_params("full", **SMALL_DESIGN)``."""
 QUICK = dict(n_beets=150, container_radius=0.40)
 """Quick fidelity: 150 beets in a 0.40 m container (the quick cylinder-lifting
-test's before it became 200 beets; the unloading design is open — NOTES.md,
-unloading study — so it was not changed)."""
+test's before it became 200 beets).  Not part of the third unloading study and not
+changed by it; it was never checked against the pile rule (the 250-beet design failed
+it), so a quick unloading angle is a smoke test only."""
 
 
 def unloading_params(fidelity: str = "full", **overrides) -> UnloadingParams:

@@ -40,17 +40,27 @@ def test_the_study_tried_each_declared_release_height_with_three_seeds(study):
     assert runs.groupby("release_height_mm").size().min() >= 3
 
 
-@pytest.mark.xfail(strict=True, reason="no declared candidate (release 0.8 / 0.4 / 0.2 m, 250 beets) forms a pile by "
-                                        "the rule: 0.8 m is 2.9 d high with 22 % lone beets, 0.4 m has 16 % lone "
-                                        "beets, 0.2 m leaves 60 % in the container (NOTES.md, unloading study)")
-def test_the_default_unloading_design_forms_a_pile_by_the_declared_rule(study):
-    p = unloading_params("full")
-    runs = study[(study.study == "release-height") & (study.n_beets == p.n_beets)
-                 & (study.container_radius_mm == p.container_radius * 1e3)
-                 & (study.release_height_mm == p.release_height * 1e3)
-                 & (study.door_speed_mm_s == p.door_speed * 1e3)]
+def _candidate(runs: pd.DataFrame, n_beets, radius_mm, height_mm, door_mm_s, floor) -> pd.DataFrame:
+    return runs[(runs.n_beets == n_beets) & (runs.container_radius_mm.round(3) == radius_mm)
+                & (runs.release_height_mm.round(3) == height_mm) & (runs.door_speed_mm_s.round(3) == door_mm_s)
+                & (runs.floor.fillna("steel") == floor)]
+
+
+def _design(p) -> tuple:
+    return (p.n_beets, round(p.container_radius * 1e3, 3), round(p.release_height * 1e3, 3),
+            round(p.door_speed * 1e3, 3), p.floor)
+
+
+def test_the_earlier_250_beet_design_forms_no_pile_and_stays_reachable(study):
+    """The full default before the third study (250 beets, 0.45 m, 0.8 m, steel) failed the
+    rule (2.9 d high, 22 % lone beets); it is kept as SMALL_DESIGN."""
+    from beetdem.experiments.unloading import SMALL_DESIGN
+
+    p = unloading_params("full", **SMALL_DESIGN)
+    assert _design(p) == (250, 450, 800, 500, "steel")
+    runs = _candidate(study[study.study == "release-height"], *_design(p))
     assert len(runs) >= 3
-    assert is_pile(runs)
+    assert not is_pile(runs)
 
 
 def test_the_floor_is_steel_by_default_or_a_beet_ground_stand_in():
@@ -79,3 +89,54 @@ def test_the_default_design_follows_the_beet_floor_study_by_its_declared_rule(st
         assert (p.floor, p.release_height) == ("steel", 0.8)
     else:
         assert (p.floor, p.release_height) == ("beet", passing / 1e3)
+
+
+THIRD_STUDY = (  # NOTES.md, "Third unloading study", declared in commit 6c155b8 before its runs
+    ("U4", 1000, 650, 800, 500, "steel"),
+    ("U5", 1000, 650, 800, 500, "beet"),
+    ("U6", 1000, 650, 600, 500, "beet"),
+    ("U7", 1000, 650, 1200, 500, "beet"),
+)
+
+
+def test_the_default_design_is_the_first_many_beets_candidate_that_forms_a_pile(study):
+    """Third study: candidates U4..U7 in their declared order, seeds 0-2 each, until one
+    forms a pile by the rule; that one is the full default.  If none does, the default
+    stays the 250-beet design."""
+    runs = study[study.study == "many-beets"]
+    assert len(runs) >= 3
+    declared = [c for _, *c in THIRD_STUDY]
+    assert sum(len(_candidate(runs, *c)) for c in declared) == len(runs), "a run outside the declared candidates"
+    first = None
+    for name, *c in THIRD_STUDY:
+        cand = _candidate(runs, *c)
+        assert {0, 1, 2} <= set(cand.seed), f"candidate {name} lacks seeds 0-2: {sorted(cand.seed)}"
+        if is_pile(cand):
+            first = tuple(c)
+            break
+    default = _design(unloading_params("full"))
+    if first is None:
+        assert default == (250, 450, 800, 500, "steel")
+    else:
+        assert default == first
+        later = declared[declared.index(list(first)) + 1:]
+        assert all(len(_candidate(runs, *c)) == 0 for c in later), "candidates after the first pile were run"
+
+
+def test_the_many_beets_study_checked_criterion_iii_with_three_seeds(study):
+    """(iii) for U4: the same design with 1400 beets, seeds 0-2 (NOTES.md, third study)."""
+    runs = _candidate(study[study.study == "many-beets-n-check"], 1400, 650, 800, 500, "steel")
+    assert {0, 1, 2} <= set(runs.seed)
+
+
+@pytest.mark.xfail(strict=True, reason="criterion (iii) failed for U4: 1000 -> 1400 beets raised the angle by "
+                                        "3.95 deg (2 SE 0.89 deg); the default heap is a pile by the shape rule "
+                                        "but its angle is not converged in the number of beets (NOTES.md)")
+def test_the_default_design_angle_is_insensitive_to_more_beets(study):
+    p = unloading_params("full")
+    a = _candidate(study[study.study == "many-beets"], *_design(p)).angle_deg
+    b = _candidate(study[study.study == "many-beets-n-check"], 1400, *_design(p)[1:]).angle_deg
+    assert len(a) >= 3 and len(b) >= 3
+    se = lambda x: x.std(ddof=1) / len(x) ** 0.5  # noqa: E731
+    delta, se_delta = b.mean() - a.mean(), (se(a) ** 2 + se(b) ** 2) ** 0.5
+    assert abs(delta) < max(0.5, 2 * se_delta)
