@@ -137,6 +137,15 @@ def stage_beet_beet(args, outdir: Path) -> list[Path]:
     return written + write_power_table(outdir)
 
 
+def stage_unloading(args, outdir: Path) -> list[Path]:
+    """Only the unloading rows of beet_beet_validation.csv, re-run with the current design (not in the default run)."""
+    from beetdem.calibrate.beet_beet_tables import rerun_unloading_validation
+
+    store = Path(args.store) / "unloading" if args.store else None
+    return rerun_unloading_validation(outdir, jobs=args.jobs, store=store,
+                                      generator="scripts/regenerate_reference.py --stage unloading")
+
+
 def stage_report(args, outdir: Path) -> list[Path]:
     """Tolerance report of the output folder (Markdown + JSON); with --plot, the figures."""
     from beetdem.cli.reproduce import beet_steel_values, write_figures, write_report
@@ -149,13 +158,16 @@ def stage_report(args, outdir: Path) -> list[Path]:
     return written
 
 
-STAGES = {"beet-steel": stage_beet_steel, "beet-beet": stage_beet_beet, "report": stage_report}
+STAGES = {"beet-steel": stage_beet_steel, "beet-beet": stage_beet_beet, "report": stage_report,
+          "unloading": stage_unloading}
+DEFAULT_STAGES = ("beet-steel", "beet-beet", "report")
+"""The stages run without --stage (beet-beet already includes the unloading rows)."""
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--stage", action="append", choices=sorted(STAGES),
-                        help="stage to run (repeatable; default all)")
+                        help="stage to run (repeatable; default: " + ", ".join(DEFAULT_STAGES) + ")")
     parser.add_argument("--list", action="store_true", help="list the stages and exit")
     parser.add_argument("--jobs", type=int, default=None, help="worker processes (default all cores)")
     parser.add_argument("--store", default=None, help="resumable result store directory (default none)")
@@ -169,7 +181,7 @@ def main(argv=None) -> int:
         for name, fn in STAGES.items():
             print(f"{name}: {fn.__doc__.splitlines()[0]}")
         return 0
-    for stage in args.stage or list(STAGES):
+    for stage in args.stage or list(DEFAULT_STAGES):
         for path in STAGES[stage](args, Path(args.outdir)):
             print(path)
     return 0

@@ -369,7 +369,7 @@ def calibrate_beet_beet(fidelity: str = "quick", jobs: int | None = None, store=
                         progress: bool = True, beet_steel: Interaction = BEET_STEEL) -> BeetBeetResult:
     """The whole section 3.4 pipeline (module docstring); ``store`` a folder for the
     resumable run store (a per-code-version subfolder is used)."""
-    measured, measured_field = measured_angles()
+    measured = measured_angles()[0]
     if store is not None:
         store = Path(store) / code_version()
     base = repose_params(fidelity, beet_steel=beet_steel)
@@ -403,15 +403,13 @@ def calibrate_beet_beet(fidelity: str = "quick", jobs: int | None = None, store=
     # one call per run function, so that both sets' runs share the workers
     p_ver = [[_param(base, x, s0 + k + 1) for k in range(n_verify)] for _, _, _, x, s0 in sets]
     r_ver = run([q for ps in p_ver for q in ps], "verification runs")
-    ubase = unloading_params(fidelity, beet_steel=beet_steel)
-    u_par = [[_unload_param(ubase, x, SEEDS["unloading"] + k + 1) for k in range(3)] for *_, x, _ in sets]
-    r_unl = run([q for ps in u_par for q in ps], "unloading validation", fn=unloading_run)
-    rows, summaries, unload = [], [], []
+    unload = unloading_validation([(unload_name, x) for _, _, unload_name, x, _ in sets], fidelity,
+                                  beet_steel, run)
+    rows, summaries = [], []
     for i, (name, lift_name, unload_name, x, _) in enumerate(sets):
         rv = r_ver[i * n_verify:(i + 1) * n_verify]
         rows.append(_opt_rows(name, x, levels.coded(x), surf_y, surf_t, p_ver[i], rv))
         summaries.append(_summary(lift_name, x, rv, measured))
-        unload.append(_summary(unload_name, x, r_unl[3 * i:3 * (i + 1)], measured_field))
     summaries += unload
     optimum = pd.concat(rows, ignore_index=True)
     validation = pd.DataFrame(summaries)
@@ -419,6 +417,25 @@ def calibrate_beet_beet(fidelity: str = "quick", jobs: int | None = None, store=
         frame["fidelity"] = fidelity
     return BeetBeetResult(table5, table6, table7, table8, eq9, optimum, validation, iso_set, fidelity,
                           beet_steel)
+
+
+UNLOADING_RUNS = 3
+"""Unloading runs per parameter set (the paper's three repeated simulations)."""
+
+
+def unloading_validation(sets, fidelity: str, beet_steel: Interaction, run) -> list[dict]:
+    """The unloading validation (section 3.4.6): for each (experiment name, beet–beet
+    (e, μs, μr)) in ``sets``, :data:`UNLOADING_RUNS` unloading runs of the default design
+    (seeds ``SEEDS["unloading"]`` + 1, + 2, + 3), summarised against the field angle
+    31.76°.  ``run(params_list, label, fn=...)`` runs them (e.g. a process pool)."""
+    measured_field = measured_angles()[1]
+    ubase = unloading_params(fidelity, beet_steel=beet_steel)
+    u_par = [[_unload_param(ubase, x, SEEDS["unloading"] + k + 1) for k in range(UNLOADING_RUNS)]
+             for _, x in sets]
+    r_unl = run([q for ps in u_par for q in ps], "unloading validation", fn=unloading_run)
+    n = UNLOADING_RUNS
+    return [_summary(name, x, r_unl[n * i:n * (i + 1)], measured_field)
+            for i, (name, x) in enumerate(sets)]
 
 
 def _unload_param(base: UnloadingParams, x, seed):

@@ -137,6 +137,52 @@ def write_power_table(outdir, generator: str = "beetdem.calibrate.beet_beet_tabl
     return [path, side]
 
 
+def rerun_unloading_validation(outdir, jobs: int | None = None, store=None, progress: bool = True,
+                               generator: str = "beetdem.calibrate.beet_beet_tables."
+                                                "rerun_unloading_validation") -> list[Path]:
+    """Re-run only the unloading rows of ``outdir/beet_beet_validation.csv`` with the current
+    default unloading design, for the parameter sets and beet–steel values those rows
+    were computed with (taken from the file and its sidecar), and write them back in
+    place — what ``beetdem reproduce`` would write for them now, without re-running the
+    cylinder-lifting chain.  The sidecar records the re-run under ``unloading_rows``."""
+    import pandas as pd
+
+    from beetdem.calibrate.beet_beet import unloading_validation
+    from beetdem.calibrate.runner import run_many
+    from beetdem.materials import Interaction
+
+    outdir = Path(outdir)
+    path = outdir / "beet_beet_validation.csv"
+    side = path.with_suffix(".meta.json")
+    frame, meta = pd.read_csv(path), json.loads(side.read_text())
+    steel = Interaction(**meta["beet_steel"])
+    fidelity = str(frame["fidelity"].iloc[0])
+    unload = frame.experiment.str.startswith("repose_unloading")
+    if not unload.any():
+        raise ValueError(f"{path} has no unloading rows")
+    sets = [(r.experiment, (float(r.restitution), float(r.static_friction), float(r.rolling_friction)))
+            for r in frame[unload].itertuples()]
+
+    if store is not None:
+        store = Path(store) / code_version()
+
+    def run(plist, label, fn):
+        return run_many(fn, plist, jobs=jobs, store=store, progress=progress, label=label)
+
+    new = pd.DataFrame(unloading_validation(sets, fidelity, steel, run)).assign(fidelity=fidelity)
+    frame = pd.concat([frame[~unload], new], ignore_index=True)[frame.columns]
+    frame.to_csv(path, index=False, float_format=_float_format)
+    root = Path(__file__).resolve().parents[2]
+    meta["unloading_rows"] = {
+        "generator": generator, "experiments": [name for name, _ in sets],
+        "date_utc": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "git": git_state(root), "code_version": code_version(),
+        "note": "unloading rows re-run with the default unloading design of this commit; "
+                "the other rows are those of the run described above"}
+    side.write_text(json.dumps(meta, indent=1, sort_keys=True, default=str) + "\n")
+    return [path, side]
+
+
 def format_power(outdir) -> str:
     """One line per model from ``outdir/beet_beet_power.csv`` (:func:`write_power_table`)."""
     import pandas as pd
