@@ -111,9 +111,10 @@ KNOWN_FAILURES = {   # full fidelity (250 beets, 0.45 m, 50 mm/s, 3 piles per ru
     "repose_optimum_first_three_runs": "first three runs at the Eq. 10 optimum: 34.34 deg (9.33 %)",
     "repose_iso_recommended_reproduces_measured": "recommended iso point (0.811, 1.034, 0.132): 36.80 +- 2.25 deg "
                                                   "over 6 runs (17.15 %)",
-    "unloading_validation": "no valid unloading design: the released beets roll off into a ~3-diameter mound "
-                            "and a one-beet apron (12.77 deg, 59.8 %; NOTES.md, test_unloading_study.py)",
-    "unloading_validation_recommended": "no valid unloading design (12.27 deg, 61.4 %, at the recommended set)",
+    "unloading_validation": "the 1000-beet unloading design (third study, U4) forms a dome, not a converged "
+                            "cone: 22.38 deg, 29.5 % below 31.76; its angle still rises with the number of "
+                            "beets (NOTES.md, test_unloading_study.py)",
+    "unloading_validation_recommended": "as unloading_validation: 19.90 deg, 37.3 %, at the recommended set",
 }
 
 
