@@ -36,7 +36,7 @@
 4. **Validation** at the calibrated value, every other setting as in its
    sweep: drop at H0 = 400, 450, 500 mm, sliding, rolling, each with
    :class:`ValidationRuns` independent replicates (seeds 1000, 1001, …; default
-   :data:`VALIDATION_RUNS` = 40 per height, 3, 150; the paper ran 3 per height,
+   :data:`VALIDATION_RUNS` = 160 per height, 3, 200; the paper ran 3 per height,
    3 and 5: :data:`PAPER_VALIDATION_RUNS`); relative
    errors (Eq. 5) of the means against the measured means, each mean reported
    with its standard error s/√n so a reader sees whether a 2 % claim is
@@ -104,9 +104,12 @@ PAPER_VALIDATION_RUNS = ValidationRuns(drop=3, slide=3, roll=5)   # Sections 3.1
 # beetdem's default: replicate std at the calibrated values, measured with 40 seeds per drop
 # height and 80 rolls (drop_study_replicates.csv, roll_study_replicates.csv; commit 07bd0b8):
 # drop 11-13 mm (CV 12 %), roll 73 mm (CV 12 %), slide 0.015 deg.  Standard error s/sqrt(n) of
-# the mean: roll 150 runs -> 0.9 % of 656.3 mm; drop 40 per height -> 1.7-1.8 % (1 % would need
-# ~120-130 per height, beyond the pipeline's 3-minute budget on 2 cores); slide 3 runs -> 0.02 %.
-VALIDATION_RUNS = ValidationRuns(drop=40, slide=3, roll=150)
+# the mean: roll 150 runs -> 0.9 % of 656.3 mm; drop 40 per height -> 1.7-1.8 %; slide 3 runs
+# -> 0.02 %.  Since session 5 a drop costs 0.03 s instead of 0.26-0.37 s, so the counts follow
+# the rule n >= (s / 0.01 target)^2 with the std measured in the committed validation at the
+# final calibrated values (drop 11.3 / 12.4 / 13.6 mm, roll 87.7 mm -> 138 drops, 179 rolls)
+# plus 15 % for the uncertainty of s (NOTES.md, "Precision of the validation").
+VALIDATION_RUNS = ValidationRuns(drop=160, slide=3, roll=200)
 
 
 @dataclass(frozen=True)
