@@ -11,7 +11,7 @@ each writing only its own outputs, so the twin's results are bitwise those of
 the parallel kernel — without the thread-pool launch every parallel region pays
 (≈ 0.9 µs; a one-body drop step costs 2.4 µs serial against 7.9 µs through six
 parallel regions on one thread, bench/README.md).  Twins are cached like any
-kernel, under the name ``<kernel>_serial``.  They pay off on small scenes only
+kernel, under the name ``<kernel>_serial``.  They pay off on scenes of few bodies only
 (``engine.simulation.step_kernels``): Numba compiles a parallel loop's body with the
 ``noalias`` flag, which plain loops do not get, and the twins' per-body loops run 2–3×
 slower at 10,000 bodies.

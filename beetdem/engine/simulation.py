@@ -43,14 +43,19 @@ PARALLEL_THRESHOLD = 1500
 """Scenes with fewer element spheres run on one thread by default."""
 
 
-def step_kernels(threads: int, n_elements: int) -> types.SimpleNamespace:
+TWIN_BODY_LIMIT = 1500
+"""One-thread scenes with fewer bodies than this run the kernels' serial twins."""
+
+
+def step_kernels(threads: int, n_bodies: int) -> types.SimpleNamespace:
     """The kernels a :class:`Simulation` calls.  A one-thread scene of fewer than
-    :data:`PARALLEL_THRESHOLD` elements gets their serial twins
-    (:func:`beetdem._jit.serial`: no parallel-region launch, bitwise the same results;
-    a drop step 7.9 → 2.4 µs); any other scene the parallel kernels, also on one thread,
-    because Numba compiles a parallel loop body with non-aliasing arrays and the twins'
-    per-body loops run 2–3× slower (kick 93 against 315 µs at 10,000 spheres)."""
-    pick = serial if threads == 1 and n_elements < PARALLEL_THRESHOLD else (lambda k: k)
+    :data:`TWIN_BODY_LIMIT` bodies gets their serial twins (:func:`beetdem._jit.serial`: no
+    parallel-region launch, bitwise the same results); any other scene the parallel
+    kernels, also on one thread.  Measured (bench/README.md, session 5): a one-body drop
+    step 7.9 → 2.4 µs with twins, a 200- or 250-clump repose step about 3 % faster, but the
+    settled pile of 10,000 spheres slower — Numba compiles a parallel loop body with
+    non-aliasing arrays, and the twins' per-body kick loops run 2–3× slower there."""
+    pick = serial if threads == 1 and n_bodies < TWIN_BODY_LIMIT else (lambda k: k)
     return types.SimpleNamespace(advance=pick(advance), compute_forces=pick(compute_forces),
                                  kick=pick(_i.kick), element_positions=pick(_i.element_positions),
                                  build_pairs=pick(build_pairs),
@@ -121,7 +126,7 @@ class Simulation:
         if not 1 <= self.threads <= numba.config.NUMBA_NUM_THREADS:
             raise ValueError(f"threads must lie in 1..{numba.config.NUMBA_NUM_THREADS}, got {threads}")
         numba.set_num_threads(self.threads)
-        self._k = step_kernels(self.threads, n_elem)
+        self._k = step_kernels(self.threads, len(scene.bodies))
         self._no_trace = np.zeros((0, N_TRACE))
         self._pack_walls(scene)
         self._start()

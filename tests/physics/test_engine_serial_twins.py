@@ -1,4 +1,4 @@
-"""Small one-thread simulations run the serial twins of the parallel kernels
+"""One-thread simulations of few bodies run the serial twins of the parallel kernels
 (beetdem/_jit.py: ``serial``): no parallel code is compiled or launched for them, and
 their results are bitwise those of the parallel kernels (that equality is
 tests/property/test_scene_invariance.py's one-thread/two-thread test)."""
@@ -11,7 +11,7 @@ import pytest
 from beetdem._jit import kernel, serial
 from beetdem.engine import contacts, integrate, step
 from beetdem.engine import integrate as _integrate_module
-from beetdem.engine.simulation import PARALLEL_THRESHOLD, step_kernels
+from beetdem.engine.simulation import TWIN_BODY_LIMIT, step_kernels
 
 pytestmark = pytest.mark.physics
 
@@ -49,10 +49,10 @@ def test_a_kernel_without_parallel_loops_is_its_own_twin():
     assert serial(integrate._spherical_top_rotation) is integrate._spherical_top_rotation
 
 
-def test_step_kernels_picks_twins_for_small_one_thread_scenes_only():
-    assert step_kernels(1, PARALLEL_THRESHOLD - 1).advance is serial(step.advance)
-    assert step_kernels(2, 14).advance is step.advance
-    assert step_kernels(1, PARALLEL_THRESHOLD).advance is step.advance
+def test_step_kernels_picks_twins_for_one_thread_scenes_of_few_bodies_only():
+    assert step_kernels(1, TWIN_BODY_LIMIT - 1).advance is serial(step.advance)
+    assert step_kernels(2, 1).advance is step.advance
+    assert step_kernels(1, TWIN_BODY_LIMIT).advance is step.advance
 
 
 @kernel
