@@ -79,10 +79,6 @@ def test_every_validation_mean_is_reported_with_its_standard_error():
     assert np.allclose(v.standard_error_pct, 100 * v.standard_error / v.measured, atol=1e-3)
 
 
-@pytest.mark.xfail(strict=True, reason="known limit: the 450 mm drop's standard error is 1.8 % of "
-                   "108.84 mm with 40 drops at e = 0.605 (std 12.4 mm; 11.8 mm at e = 0.586 in "
-                   "drop_study_replicates.csv); 1 % needs ~120-150 "
-                   "drops per height, beyond the 3-minute budget (bench/README.md)")
 def test_validation_standard_errors_are_at_most_1_percent_so_2_percent_is_resolvable():
     v = validation_table()
     rows = v[v.experiment.isin(["rebound_beet_steel_450", "sliding_beet_steel", "rolling_beet_steel"])]
