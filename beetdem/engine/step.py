@@ -99,7 +99,9 @@ def advance(n_steps, resume, dt, clock, gravity, clip, skin, pair_table, counter
                     return done, NEEDS_CAPACITY
                 counters[1] = n_pairs
                 counters[2] += 1
-                elem_pos_build[:, :] = elem_pos
+                for e in range(elem_pos.shape[0]):   # a loop: a slice assignment would compile
+                    for c in range(3):                 # Numba's shape-error machinery (≈ 3 s)
+                        elem_pos_build[e, c] = elem_pos[e, c]
                 build_wall_candidates(clock[0], elem_pos, elem_radius, skin, kind, geom_cur, motion,
                                       tri_start, tri_cur, S[16], S[17], S[18], S[19], S[20])
             elif walls_moved(clock[0], motion, S[20], S[19], 0.5 * skin):
