@@ -140,3 +140,32 @@ def test_the_default_design_angle_is_insensitive_to_more_beets(study):
     se = lambda x: x.std(ddof=1) / len(x) ** 0.5  # noqa: E731
     delta, se_delta = b.mean() - a.mean(), (se(a) ** 2 + se(b) ** 2) ** 0.5
     assert abs(delta) < max(0.5, 2 * se_delta)
+
+
+
+FOURTH_STUDY = (2500, 870, 800, 500, "steel")  # NOTES.md, "Fourth unloading study", declared in 4b6c130
+
+
+def test_the_fourth_study_recorded_its_failed_timing_run_and_wrote_no_row(study):
+    """Fourth study (convergence in the number of beets, U4 with 2500 beets in r = 0.87 m):
+    its declared timing run (seed 0) failed in the angle measurement after ~11 CPU-min (a body
+    ejected ~hundreds of km), over the declared 540 CPU-s, so the study stopped after it.  The
+    CSV holds no row of it, the sidecar records the attempt, and no default was changed."""
+    import json
+
+    assert len(study[study.study == "many-beets-2500"]) == 0
+    meta = json.loads((reference_dir("regenerated") / "unloading_study.meta.json").read_text())
+    tries = [r for r in meta["runs"] if "--study many-beets-2500" in r["command"]]
+    assert len(tries) == 1
+    t = tries[0]
+    assert t["rows_appended"] == 0 and t["status"].startswith("FAILED")
+    assert "--n-beets 2500 --radius-mm 870 --heights 800 --floor steel --seeds 0 " in t["command"]
+    assert _design(unloading_params("full")) == (1000, 650, 800, 500, "steel")
+
+
+@pytest.mark.xfail(strict=True, reason="fourth unloading study: the 2500-beet seed-0 run failed in the angle "
+                                        "measurement (ejected body) and cost > 540 CPU-s, so seeds 0-2 do not "
+                                        "exist and 1400 -> 2500 beets is unchecked (NOTES.md)")
+def test_the_fourth_study_has_its_declared_three_seeds(study):
+    runs = _candidate(study[study.study == "many-beets-2500"], *FOURTH_STUDY)
+    assert set(runs.seed) == {0, 1, 2}
