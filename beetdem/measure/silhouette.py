@@ -27,6 +27,9 @@ from dataclasses import dataclass
 import numpy as np
 
 DEFAULT_PIXEL = 0.002
+MAX_PIXELS = 200_000_000
+"""Largest silhouette image rendered (≈ 1.6 GB of int32 differences): a larger one means a
+sphere far from the pile (a body ejected by the simulation) and is refused with its position."""
 """Default pixel size of rendered silhouettes (m); 2 mm is ~1/20 of a beet element radius."""
 
 
@@ -124,6 +127,13 @@ def render_silhouette(
     n_cols = int(np.ceil((float(np.max(u + r)) + margin - u0) / pixel))
     n_rows = max(1, int(np.ceil((float(np.max(z + r)) + margin - floor_z) / pixel)))
     z_top = floor_z + n_rows * pixel
+    if n_rows * n_cols > MAX_PIXELS:
+        far = int(np.argmax(np.maximum(np.abs(u - np.median(u)), z - floor_z)))
+        k = int(np.flatnonzero(above)[far])
+        raise ValueError(f"the spheres span {n_cols * pixel:.4g} m x {n_rows * pixel:.4g} m "
+                         f"({n_cols} x {n_rows} pixels of {pixel} m, over {MAX_PIXELS}): sphere {k} "
+                         f"at {tuple(round(float(x), 3) for x in centres[k])} m lies far from the "
+                         "others — a body thrown out of the scene?")
 
     # Columns whose centres fall inside each disc: j in [j_lo, j_hi].
     j_lo = np.ceil((u - r - u0) / pixel - 0.5).astype(np.int64)

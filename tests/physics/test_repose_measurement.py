@@ -363,3 +363,12 @@ def test_cli_reports_a_photo_without_a_pile_as_a_user_error(tmp_path, capsys):
     assert cli.main(["repose-angle", str(path)]) == 2
     assert "no contrast" in capsys.readouterr().err
     assert cli.main(["repose-angle", str(tmp_path / "missing.png")]) == 2
+
+
+def test_a_sphere_thrown_far_from_the_pile_is_refused_naming_it_not_rendered():
+    """A body ejected by a simulation (a 2500-beet unloading run left one ~700 km away) would
+    need a silhouette of terapixels; the renderer refuses it and names the sphere."""
+    from beetdem.measure.silhouette import render_silhouette
+    centres = np.array([[0.0, 0.0, 0.05], [0.1, 0.0, 0.05], [7.1e5, 2.0e3, 5.8e5]])
+    with pytest.raises(ValueError, match=r"sphere 2 at \(710000\.0, 2000\.0, 580000\.0\) m"):
+        render_silhouette(centres, np.full(3, 0.04), azimuth=0.0)
