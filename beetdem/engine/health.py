@@ -27,3 +27,13 @@ def first_nonzero(flags):
         if flags[k] != 0:
             return k
     return -1
+
+
+@kernel
+def first_runaway_body(vel, limit):
+    """Index of the first body whose speed exceeds ``limit`` [m/s], or −1."""
+    lim2 = limit * limit
+    for b in range(vel.shape[0]):
+        if vel[b, 0] * vel[b, 0] + vel[b, 1] * vel[b, 1] + vel[b, 2] * vel[b, 2] > lim2:
+            return b
+    return -1

@@ -27,7 +27,7 @@ from beetdem._jit import serial
 from beetdem.engine import contacts as _c
 from beetdem.engine import integrate as _i
 from beetdem.engine.contact_law import pair_parameter_table
-from beetdem.engine.health import first_non_finite_body, first_nonzero
+from beetdem.engine.health import first_non_finite_body, first_nonzero, first_runaway_body
 from beetdem.engine.neighbours import build_pairs
 from beetdem.engine.probe import N_TRACE
 from beetdem.engine.scene import Scene
@@ -38,6 +38,11 @@ from beetdem.engine.wall_candidates import (MAX_WALL_CANDIDATES, build_wall_cand
 from beetdem.engine.wall_kernels import update_wall_pose
 from beetdem.materials import rayleigh_time
 
+
+RUNAWAY_SPEED = 1000.0
+"""[m/s] A body faster than this stops the run (far beyond any granular flow: such a speed
+comes from a numerical blow-up, e.g. an overlap deeper than an element's radius, and would
+otherwise throw the body out of the scene unnoticed)."""
 
 PARALLEL_THRESHOLD = 1500
 """Scenes with fewer element spheres run on one thread by default."""
@@ -363,6 +368,12 @@ class Simulation:
         if b >= 0:
             raise FloatingPointError(f"body {b} has a non-finite position or "
                                      f"velocity at t = {self.time:.6g} s (step {self.step_count})")
+        b = first_runaway_body(self.vel, RUNAWAY_SPEED)
+        if b >= 0:
+            raise RuntimeError(f"body {b} moves at {float(np.linalg.norm(self.vel[b])):.4g} m/s "
+                               f"(> {RUNAWAY_SPEED:g} m/s) at t = {self.time:.6g} s (step "
+                               f"{self.step_count}): a numerical blow-up, e.g. an impact too fast "
+                               "for the time step or an overlap deeper than an element radius")
         e = first_nonzero(self._overflow)
         if e >= 0:
             raise RuntimeError(f"element {e} touches more than {_c.MAX_WALL_CONTACTS} wall features")

@@ -72,6 +72,15 @@ def test_a_state_gone_non_finite_stops_the_run_naming_the_body():
         sim.run(10 * sim.dt, check_every=1)
 
 
+def test_a_runaway_body_stops_the_run_naming_it():
+    """A body at thousands of m/s is a numerical blow-up (a 2500-beet unloading run threw one
+    ~700 km); the run stops at the next check instead of carrying on."""
+    sim = _two_spheres()
+    sim.vel[0] = (0.0, 3000.0, 0.0)
+    with pytest.raises(RuntimeError, match=r"body 0 moves at 3000 m/s \(> 1000 m/s\)"):
+        sim.run(10 * sim.dt, check_every=1)
+
+
 def test_a_finite_state_runs_on():
     sim = _two_spheres()
     sim.run(10 * sim.dt, check_every=1)
