@@ -142,7 +142,6 @@ def test_the_default_design_angle_is_insensitive_to_more_beets(study):
     assert abs(delta) < max(0.5, 2 * se_delta)
 
 
-
 FOURTH_STUDY = (2500, 870, 800, 500, "steel")  # NOTES.md, "Fourth unloading study", declared in 4b6c130
 
 
