@@ -7,7 +7,9 @@ cylinder; it is kept only if every element sphere lies inside the cylinder
 (radial clearance ``gap``), above the floor (clearance ``gap``) and at least
 ``gap`` from every element already placed.  After ``patience`` consecutive
 rejections the slab moves up by a quarter of the body's bounding radius, so the
-column fills from the bottom and stays compact.  Plain numpy; no engine.
+column fills from the bottom and stays compact.  Plain numpy, with the clearance
+test against the placed spheres in one compiled loop
+(:func:`beetdem.geometry.clearance.clear_of_spheres`); no engine.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from beetdem.bodies import BodyTemplate
+from beetdem.geometry.clearance import clear_of_spheres
 
 
 @dataclass(frozen=True)
@@ -93,12 +96,7 @@ def fill_cylinder(template: BodyTemplate, n_bodies: int, radius: float, seed: in
         ok = (np.all(np.hypot(p[:, 0] - cx, p[:, 1] - cy) + radii <= radius - gap)
               and np.all(p[:, 2] - radii >= floor_z + gap))
         if ok and count:
-            other = placed[:count * k]
-            near = np.abs(other[:, 2] - c[2]) < reach
-            if np.any(near):
-                o = other[near]
-                d = np.linalg.norm(p[:, None, :] - o[None, :, :3], axis=2)
-                ok = bool(np.all(d >= radii[:, None] + o[None, :, 3] + gap))
+            ok = clear_of_spheres(p, radii, placed, count * k, gap, c[2], reach)
         if not ok:
             misses += 1
             if misses >= patience:
