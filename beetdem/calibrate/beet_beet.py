@@ -17,7 +17,8 @@
 4. Eq. 9 and Table 8: full quadratic model of the relative error Y on the coded
    factors, Design-Expert ANOVA (type III) with lack of fit against pure error.
 5. Eq. 10: the constrained minimum of Y inside the ±1.682 box, and
-   :data:`VERIFY_RUNS` verification runs there (new seeds; the paper ran three).
+   :data:`VERIFY_RUNS` verification runs there (new seeds; the paper ran three),
+   which keep their final piles (:class:`PileRun`; the first is the pile figure).
 6. The angle surface: the same quadratic fitted to the simulated angle θ
    (smooth where |θ − 31.41| has a V), the set of coded points where it
    predicts 31.41° (the paper's "multiple feasible parameter combinations"), and
@@ -95,6 +96,7 @@ def code_version() -> str:
     files = sorted([*root.glob("engine/*.py"), root / "materials.py", root / "bodies.py"])
     files += [root / "experiments" / f for f in ("repose.py", "unloading.py", "packing.py", "phases.py")]
     files += [root / "measure" / f for f in ("repose.py", "silhouette.py", "profile.py")]
+    files += [root / "geometry" / "clearance.py"]
     h = hashlib.sha256()
     for f in files:
         h.update(f.name.encode())
@@ -118,6 +120,22 @@ class AngleRun:
     wall_seconds: float
     phases: tuple
     retained_beets: int = 0
+
+
+@dataclass(frozen=True)
+class PileRun(AngleRun):
+    """:class:`AngleRun` plus the pile itself: the final element spheres as a flat tuple
+    (x, y, z, r per element [m]).  Kept for the verification runs (a few hundred kB of
+    JSON each in the run store), so that the pile figure of ``beetdem reproduce`` is
+    drawn from a stored run instead of a re-simulated one."""
+
+    elements: tuple = ()
+    azimuths: int = 8
+
+    def spheres(self) -> tuple[np.ndarray, np.ndarray]:
+        """(centres (n, 3) [m], radii (n,) [m]) of the final element spheres."""
+        a = np.asarray(self.elements, dtype=np.float64).reshape(-1, 4)
+        return a[:, :3].copy(), a[:, 3].copy()
 
 
 @dataclass(frozen=True)
@@ -172,6 +190,15 @@ def _angle_run(result) -> AngleRun:
 def repose_run(params: ReposeParams) -> AngleRun:
     """One cylinder-lifting run (module level, so a process pool can pickle it)."""
     return _angle_run(run_repose(params))
+
+
+def repose_pile_run(params: ReposeParams) -> PileRun:
+    """One cylinder-lifting run that keeps its final pile (:class:`PileRun`)."""
+    res = run_repose(params)
+    a = _angle_run(res)
+    spheres = np.column_stack([res.element_positions, res.element_radii]).ravel()
+    return PileRun(a.angle_deg, a.std_deg, a.flank_angles_deg, a.wall_seconds, a.phases,
+                   a.retained_beets, tuple(float(v) for v in spheres), int(params.azimuths))
 
 
 def unloading_run(params: UnloadingParams) -> AngleRun:
@@ -363,6 +390,8 @@ class BeetBeetResult:
     iso_set: pd.DataFrame
     fidelity: str
     beet_steel: Interaction
+    verification_pile: PileRun | None = None
+    """The first verification run at the Eq. 10 optimum, with its final pile (for the figure)."""
 
 
 def calibrate_beet_beet(fidelity: str = "quick", jobs: int | None = None, store=None,
@@ -402,7 +431,7 @@ def calibrate_beet_beet(fidelity: str = "quick", jobs: int | None = None, store=
                      SEEDS["recommended"]))
     # one call per run function, so that both sets' runs share the workers
     p_ver = [[_param(base, x, s0 + k + 1) for k in range(n_verify)] for _, _, _, x, s0 in sets]
-    r_ver = run([q for ps in p_ver for q in ps], "verification runs")
+    r_ver = run([q for ps in p_ver for q in ps], "verification runs", fn=repose_pile_run)
     unload = unloading_validation([(unload_name, x) for _, _, unload_name, x, _ in sets], fidelity,
                                   beet_steel, run)
     rows, summaries = [], []
@@ -416,7 +445,7 @@ def calibrate_beet_beet(fidelity: str = "quick", jobs: int | None = None, store=
     for frame in (table5, table6, table7, table8, eq9, optimum, validation, iso_set):
         frame["fidelity"] = fidelity
     return BeetBeetResult(table5, table6, table7, table8, eq9, optimum, validation, iso_set, fidelity,
-                          beet_steel)
+                          beet_steel, r_ver[0])
 
 
 UNLOADING_RUNS = 3

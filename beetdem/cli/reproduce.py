@@ -9,8 +9,8 @@
    JSON in ``--out``, and printed), naming the folder read and the fidelity;
 4. the figures in ``--out/figures`` (``--plot``, or by default when matplotlib
    is installed): Figs. 6–8, the response surfaces like Fig. 10, and the pile
-   silhouettes of the first Eq. 10 verification run, re-simulated for its
-   element positions (the run store keeps angles only; one extra pile run).
+   silhouettes of the first Eq. 10 verification run (its pile is kept in the run
+   store; ``write_figures`` on a folder alone re-simulates that run).
 
 Resumable: every finished simulation is stored as it finishes in a SQLite file
 under ``--store`` (default ``runs/`` at the repository root; one folder per
@@ -50,7 +50,7 @@ def register(subparsers) -> None:
                    help="reuse the beet–steel tables already in the output folder")
     p.add_argument("--plot", action=argparse.BooleanOptionalAction, default=None,
                    help="write the figures into OUT/figures (default: when matplotlib is installed); "
-                        "the pile figure re-simulates one verification run")
+                        "the pile figure is the first verification run's")
     p.set_defaults(func=run)
 
 
@@ -113,9 +113,22 @@ def verification_pile(outdir: Path, fidelity: str, beet_steel):
     return res.element_positions, res.element_radii, params.azimuths, text
 
 
-def write_figures(outdir: Path, fidelity: str, beet_steel, plot) -> list[Path]:
+def stored_pile(pile_run, seed: int):
+    """(centres, radii, number of views, text) of a stored verification run
+    (:class:`beetdem.calibrate.beet_beet.PileRun`)."""
+    centres, radii = pile_run.spheres()
+    text = (f"pile figure: Eq. 10 verification run 1 (seed {seed}) from the run store: "
+            f"{pile_run.angle_deg:.2f} deg"
+            + (f"; {pile_run.retained_beets} beets held in the cylinder are drawn too"
+               if pile_run.retained_beets else ""))
+    return centres, radii, pile_run.azimuths, text
+
+
+def write_figures(outdir: Path, fidelity: str, beet_steel, plot, pile_run=None) -> list[Path]:
     """Figures into ``outdir/figures`` (see the module docstring); ``plot`` True, False or
-    None (= when matplotlib is installed)."""
+    None (= when matplotlib is installed).  ``pile_run``: the first Eq. 10 verification
+    run with its pile (:class:`~beetdem.calibrate.beet_beet.PileRun`), else that run is
+    re-simulated from ``outdir/beet_beet_optimum.csv``."""
     from beetdem.plots import matplotlib_missing
     from beetdem.plots.figures import write_figures as draw
 
@@ -128,7 +141,14 @@ def write_figures(outdir: Path, fidelity: str, beet_steel, plot) -> list[Path]:
         print(f"figures skipped: {reason}", file=sys.stderr)
         return []
     pile = None
-    if (outdir / "beet_beet_optimum.csv").is_file():
+    if pile_run is not None and pile_run.elements:
+        import pandas as pd
+        opt = pd.read_csv(outdir / "beet_beet_optimum.csv")
+        seed = int(opt[opt["set"] == "eq10_optimum"].iloc[0].seed)
+        centres, radii, views, text = stored_pile(pile_run, seed)
+        print(text, file=sys.stderr)
+        pile = (centres, radii, views)
+    elif (outdir / "beet_beet_optimum.csv").is_file():
         centres, radii, views, text = verification_pile(outdir, fidelity, beet_steel)
         print(text, file=sys.stderr)
         pile = (centres, radii, views)
@@ -171,7 +191,7 @@ def run(args) -> int:
     print(format_power(outdir))
     report = write_report(outdir, args.fidelity)
     print(f"\ntolerance report ({args.fidelity} fidelity):\n{report}")
-    for path in write_figures(outdir, args.fidelity, beet_steel, plot):
+    for path in write_figures(outdir, args.fidelity, beet_steel, plot, result.verification_pile):
         print(f"wrote {path}", file=sys.stderr)
     print(f"\nwall time {time.perf_counter() - t0:.0f} s", file=sys.stderr)
     return 0

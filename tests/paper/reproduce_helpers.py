@@ -2,7 +2,7 @@
 
 Run as ``python3 -m tests.paper.reproduce_helpers OUT STORE`` (from the repository
 root): replaces the cylinder-lifting and unloading runs of
-:mod:`beetdem.calibrate.beet_beet` by :func:`fake_pile_run` (a smooth function
+:mod:`beetdem.calibrate.beet_beet` by fakes (:func:`fake_angle`: a smooth function
 of e, μs, μr plus a seed-dependent wobble, 0.1 s of sleep per call) and runs
 ``beetdem reproduce --quick --skip-beet-steel --jobs 1 --no-plot --out OUT
 --store STORE``: the real pipeline (path, extension rule, CCD, ANOVA, optimum,
@@ -49,12 +49,20 @@ def fake_unloading_run(params) -> beet_beet.AngleRun:
     return _fake(params, fake_unloading_run)
 
 
+def fake_repose_pile_run(params) -> beet_beet.PileRun:
+    """The verification runs' counterpart: the fake angle and a one-sphere "pile"."""
+    a = _fake(params, fake_repose_pile_run)
+    return beet_beet.PileRun(a.angle_deg, a.std_deg, a.flank_angles_deg, a.wall_seconds, a.phases,
+                             a.retained_beets, elements=(0.0, 0.0, 0.05, 0.05))
+
+
 def main(argv=None) -> int:
     from beetdem.cli import main as cli_main
 
     out, store = (argv or sys.argv[1:])[:2]
     beet_beet.repose_run = fake_repose_run
     beet_beet.unloading_run = fake_unloading_run
+    beet_beet.repose_pile_run = fake_repose_pile_run
     return cli_main(["reproduce", "--quick", "--skip-beet-steel", "--jobs", "1", "--no-plot",
                      "--out", out, "--store", store])
 
