@@ -28,6 +28,7 @@ from beetdem.engine import contacts as _c
 from beetdem.engine import integrate as _i
 from beetdem.engine.contact_law import pair_parameter_table
 from beetdem.engine.health import first_non_finite_body, first_nonzero, first_runaway_body
+from beetdem.engine.stability import stable_time_step
 from beetdem.engine.neighbours import build_pairs
 from beetdem.engine.probe import N_TRACE
 from beetdem.engine.scene import Scene
@@ -43,6 +44,15 @@ RUNAWAY_SPEED = 1000.0
 """[m/s] A body faster than this stops the run (far beyond any granular flow: such a speed
 comes from a numerical blow-up, e.g. an overlap deeper than an element's radius, and would
 otherwise throw the body out of the scene unnoticed)."""
+
+MIN_STABILITY_RATIO = 0.67
+"""The health check stops a run when the stable step of the current contacts
+(:mod:`beetdem.engine.stability`) falls below this multiple of the time step.  The estimate
+is conservative by a damping-dependent factor, so the limit is set from runs, not theory
+(NOTES.md, "stability guard"): every run seen to diverge had come below 0.643 of it (a beet
+sphere resting on steel at the largest step, e = 0.1; the 2500-beet unloading column, 0.586),
+and runs came down to 0.69 (the same sphere, e = 0.5) and 0.736 (the 1400-beet column)
+without diverging."""
 
 PARALLEL_THRESHOLD = 1500
 """Scenes with fewer element spheres run on one thread by default."""
@@ -290,6 +300,7 @@ class Simulation:
         ne = len(self.elem_radius)
         self._clock = np.zeros(1)
         self._counters = np.zeros(4, np.int64)  # steps, n_pairs, rebuilds, pairs needed
+        self.min_stability_ratio = np.inf   # smallest stable step / dt seen by a health check
         self.row_start = np.zeros(ne + 1, np.int64)
         self.col_start = np.zeros(ne + 1, np.int64)
         self._allocate_pairs(8 * ne)
@@ -377,6 +388,26 @@ class Simulation:
         e = first_nonzero(self._overflow)
         if e >= 0:
             raise RuntimeError(f"element {e} touches more than {_c.MAX_WALL_CONTACTS} wall features")
+        dt_stable, b = self.stable_time_step()
+        self.min_stability_ratio = min(self.min_stability_ratio, dt_stable / self.dt)
+        if dt_stable < MIN_STABILITY_RATIO * self.dt:
+            raise RuntimeError(
+                f"the stable step of body {b}'s current contacts, {dt_stable:.4g} s, is below "
+                f"{MIN_STABILITY_RATIO:g} of the time step {self.dt:.4g} s at t = {self.time:.6g} s "
+                f"(step {self.step_count}; beetdem.engine.stability): the contacts are too stiff "
+                "or too damped for this step, as under a heavy load, and the run would blow up; "
+                "use a smaller dt_fraction or a lighter load")
+
+    def stable_time_step(self) -> tuple[float, int]:
+        """(dt_stable [s], body): the largest step the explicit integration takes stably
+        with the current contacts' stiffness and damping, per body, and the body that
+        sets it (:mod:`beetdem.engine.stability`; inf and −1 without contacts)."""
+        dt_stable, b = stable_time_step(
+            self.n_pairs, self.pair_i, self.pair_j, self.pair_delta, self.pair_cp, self.elem_pos,
+            self.elem_radius, self.elem_body, self.pos, self.mass, self.inertia, self.body_mat,
+            self.pair_table, self.slot_n, self.slot_wall, self.slot_delta, self.slot_cp,
+            self.walls.material)
+        return float(dt_stable), int(b)
 
     def run(self, duration: float | None = None, *, stop=None, check_every: int = 50,
             observers=(), max_duration: float | None = None, progress: bool = False) -> RunResult:

@@ -162,9 +162,10 @@ def test_the_fourth_study_recorded_its_failed_timing_run_and_wrote_no_row(study)
     assert _design(unloading_params("full")) == (1000, 650, 800, 500, "steel")
 
 
-@pytest.mark.xfail(strict=True, reason="fourth unloading study: the 2500-beet seed-0 run failed in the angle "
-                                        "measurement (ejected body) and cost > 540 CPU-s, so seeds 0-2 do not "
-                                        "exist and 1400 -> 2500 beets is unchecked (NOTES.md)")
+@pytest.mark.xfail(strict=True, reason="fourth unloading study: the 2500-beet seed-0 run blew up (its bottom "
+                                        "beets' contacts outgrew the step under the 3.4 m column: diagnosed in "
+                                        "session 6; the stability guard now stops it at t = 1.30 s), so seeds "
+                                        "0-2 do not exist and 1400 -> 2500 beets is unchecked (NOTES.md)")
 def test_the_fourth_study_has_its_declared_three_seeds(study):
     runs = _candidate(study[study.study == "many-beets-2500"], *FOURTH_STUDY)
     assert set(runs.seed) == {0, 1, 2}
