@@ -143,6 +143,8 @@ def main(argv=None) -> int:
     ap.add_argument("--heights", help="release heights [mm] (unload)")
     ap.add_argument("--door-speed", type=float, default=None, help="door speed [mm/s] (unload)")
     ap.add_argument("--floor", default=None, choices=("steel", "beet"), help="floor material (unload)")
+    ap.add_argument("--dt-fraction", type=float, default=None,
+                    help="time step as a fraction of the Rayleigh time (default the experiment's 0.2)")
     ap.add_argument("--cylinder-wall", default="analytic", choices=("analytic", "mesh"))
     ap.add_argument("--beet-beet", default="0.534,0.728,0.080", help="e,mu_s,mu_r")
     ap.add_argument("--seeds", default="0-2")
@@ -158,6 +160,8 @@ def main(argv=None) -> int:
             for v in (_floats(a.speeds) if a.kind == "lift" else _floats(a.heights)):
                 for seed in _seeds(a.seeds):
                     over = dict(beet_beet=bb, beet_steel=steel, seed=seed, cylinder_wall=a.cylinder_wall)
+                    if a.dt_fraction is not None:
+                        over["dt_fraction"] = a.dt_fraction
                     if n is not None:
                         over["n_beets"] = int(n)
                     if a.kind == "lift":
@@ -190,7 +194,8 @@ def main(argv=None) -> int:
         else:
             row.update(container_radius_mm=p.container_radius * 1e3, release_height_mm=p.release_height * 1e3,
                        door_speed_mm_s=p.door_speed * 1e3, floor=p.floor)
-        row.update(restitution=e, static_friction=mus, rolling_friction=mur, seed=p.seed)
+        row.update(restitution=e, static_friction=mus, rolling_friction=mur, seed=p.seed,
+                   dt_fraction=p.dt_fraction)
         r = asdict(r)
         row.update(angle_deg=r["angle_deg"], std_deg=r["std_deg"], n_flanks=r["n_flanks"],
                    retained_beets=r["retained_beets"], pile_height_mm=r["pile_height_mm"],
