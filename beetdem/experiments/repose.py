@@ -146,12 +146,17 @@ class ReposeResult:
     element_radii: np.ndarray = field(repr=False, compare=False)
     retained_beets: int = 0
     """Beets still held in the lifted cylinder at the end (excluded from the measurement)."""
+    min_stability_ratio: float = float("inf")
+    """Smallest stable step of the contacts over the run's health checks, in time steps
+    (:mod:`beetdem.engine.stability`; the run stops below 0.67)."""
 
     def summary(self) -> dict:
         """JSON-serialisable summary (no arrays of positions)."""
         return dict(angle_deg=self.angle_deg, std_deg=self.std_deg,
                     flank_angles_deg=list(self.flank_angles_deg), n_beets=self.n_beets,
                     wall_seconds=self.wall_seconds, dt=self.dt, retained_beets=self.retained_beets,
+                    min_stability_ratio=(self.min_stability_ratio
+                                         if np.isfinite(self.min_stability_ratio) else None),
                     phases=[p.as_dict() for p in self.phases])
 
 
@@ -281,7 +286,8 @@ def run_repose(params: ReposeParams, progress: bool = False) -> ReposeResult:
                         phases=tuple(records), n_beets=params.n_beets,
                         wall_seconds=_time.perf_counter() - start, dt=sim.dt,
                         element_positions=centres, element_radii=radii,
-                        retained_beets=int(held.sum()))
+                        retained_beets=int(held.sum()),
+                        min_stability_ratio=float(sim.min_stability_ratio))
 
 
 def retained_bodies(sim: Simulation, lower_edge: float, radius: float) -> np.ndarray:

@@ -178,5 +178,6 @@ def run_unloading(params: UnloadingParams, progress: bool = False) -> ReposeResu
                         flank_angles_deg=tuple(float(a) for a in angle.flank_angles_deg),
                         phases=tuple(records), n_beets=params.n_beets,
                         wall_seconds=_time.perf_counter() - start, dt=sim.dt,
-                        element_positions=centres, element_radii=radii, retained_beets=int(held.sum()))
+                        element_positions=centres, element_radii=radii, retained_beets=int(held.sum()),
+                        min_stability_ratio=float(sim.min_stability_ratio))
 

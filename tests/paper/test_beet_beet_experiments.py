@@ -152,3 +152,12 @@ def test_reproduce_refuses_bad_jobs_and_falls_back_to_the_papers_beet_steel(tmp_
     (tmp_path / "calibrated_beet_steel.csv").write_text("restitution,static_friction,rolling_friction\n0.5,0.7,0.05\n")
     steel, source = beet_steel_values(tmp_path)
     assert (steel.restitution, steel.static_friction, steel.rolling_friction) == (0.5, 0.7, 0.05)
+
+
+def test_a_pile_run_reports_how_close_it_came_to_the_stability_guard():
+    from beetdem.engine.simulation import MIN_STABILITY_RATIO
+    from beetdem.experiments.repose import run_repose
+
+    res = run_repose(repose_params("quick", n_beets=12, cylinder_radius=0.2))
+    assert MIN_STABILITY_RATIO <= res.min_stability_ratio < np.inf
+    assert res.summary()["min_stability_ratio"] == res.min_stability_ratio
