@@ -169,3 +169,49 @@ def test_the_fourth_study_recorded_its_failed_timing_run_and_wrote_no_row(study)
 def test_the_fourth_study_has_its_declared_three_seeds(study):
     runs = _candidate(study[study.study == "many-beets-2500"], *FOURTH_STUDY)
     assert set(runs.seed) == {0, 1, 2}
+
+
+FIFTH_STUDY = "step-halved"   # NOTES.md, "Fifth unloading study", declared before its runs
+
+
+def _halved(study, n_beets, radius_mm):
+    runs = _candidate(study[study.study == FIFTH_STUDY], n_beets, radius_mm, 800, 500, "steel")
+    assert set(runs.seed) == {0, 1, 2} and (runs.dt_fraction == 0.1).all()
+    return runs
+
+
+def _insensitive(a: pd.Series, b: pd.Series) -> bool:
+    """The declared rule of criterion (iii): |Δ| < max(0.5°, 2·SE_Δ)."""
+    se = lambda x: x.std(ddof=1) / len(x) ** 0.5  # noqa: E731
+    return abs(b.mean() - a.mean()) < max(0.5, 2 * (se(a) ** 2 + se(b) ** 2) ** 0.5)
+
+
+def test_the_fifth_study_ran_its_declared_runs_and_the_guard_let_them_finish(study):
+    """Both designs at dt_fraction 0.1, seeds 0-2 (the 2500-beet column stops at the default
+    step: the stability guard)."""
+    assert len(_halved(study, 1400, 650)) == 3 and len(_halved(study, 2500, 870)) == 3
+
+
+def test_halving_the_step_leaves_the_1400_beet_angle_unchanged(study):
+    at_default = _candidate(study[study.study == "many-beets-n-check"], 1400, 650, 800, 500, "steel")
+    assert _insensitive(at_default.angle_deg, _halved(study, 1400, 650).angle_deg)
+
+
+@pytest.mark.xfail(strict=True, reason="fifth unloading study: 1400 -> 2500 beets at dt_fraction 0.1 raised "
+                                        "the angle 19.98 -> 28.79 deg (SE 0.28, 0.46): the unloading angle is "
+                                        "still far from converged in the number of beets (NOTES.md)")
+def test_more_beets_at_the_halved_step_leave_the_angle_unchanged(study):
+    assert _insensitive(_halved(study, 1400, 650).angle_deg, _halved(study, 2500, 870).angle_deg)
+
+
+@pytest.mark.xfail(strict=True, reason="fifth unloading study: 2, 14 and 20 of the 2500 beets stayed in the "
+                                        "container at the end, so the 2500-beet heap fails "
+                                        "criterion (iv) although it meets (i) and (ii) (NOTES.md)")
+def test_the_2500_beet_heap_is_a_pile_by_the_declared_rule(study):
+    assert is_pile(_halved(study, 2500, 870))
+
+
+def test_the_2500_beet_heap_meets_the_height_and_lone_beet_criteria(study):
+    runs = _halved(study, 2500, 870)
+    assert runs.pile_height_diameters.mean() >= 3.0
+    assert (runs.detached_beets / runs.n_beets).mean() <= 0.10
