@@ -42,6 +42,7 @@ import numpy as np
 
 from beetdem._jit import kernel
 from beetdem.engine.contact_law import P_BETA, P_ESTAR, P_GSTAR
+from beetdem.engine.rotation import cross
 
 _SQRT_5_6 = math.sqrt(5.0 / 6.0)
 
@@ -52,7 +53,7 @@ def _levers(sn, st, gn, gt, cpx, cpy, cpz, nx, ny, nz, pos, b):
     St |a|² + (Sn − St)⁺ |a × n|² and the same with γt, γn (module docstring)."""
     ax, ay, az = cpx - pos[b, 0], cpy - pos[b, 1], cpz - pos[b, 2]
     a2 = ax * ax + ay * ay + az * az
-    mx, my, mz = ay * nz - az * ny, az * nx - ax * nz, ax * ny - ay * nx
+    mx, my, mz = cross(ax, ay, az, nx, ny, nz)
     an2 = mx * mx + my * my + mz * mz
     return st * a2 + max(sn - st, 0.0) * an2, gt * a2 + max(gn - gt, 0.0) * an2
 
