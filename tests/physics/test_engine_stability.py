@@ -98,3 +98,18 @@ def test_the_health_check_stops_a_run_whose_contact_oscillation_would_diverge(mo
 def test_a_default_step_leaves_a_wide_margin_under_normal_load():
     sim = resting_sphere(9.81, 0.5, dt_fraction=0.2)
     assert sim.min_stability_ratio > 4.0
+
+
+def test_the_estimate_uses_the_contact_laws_own_stiffnesses_and_damping():
+    """stability._springs restates Sn, St and γ of the contact law for the estimate; they
+    must stay the law's (Sn from normal_hertz, St from the stored tangential history)."""
+    from beetdem.engine.contact_law import normal_hertz
+    from beetdem.engine.stability import _springs
+
+    sim = resting_sphere(9.81, 0.5, dt_fraction=0.2)
+    delta, m = float(sim.slot_delta[0, 0]), float(sim.mass[0])
+    beta = damping_ratio_beta(0.5)
+    sn, st, gn, gt = _springs(delta, R, m, es.E_BEET_STEEL, es.G_BEET_STEEL, beta)
+    assert sn == normal_hertz(delta, 0.0, R, m, es.E_BEET_STEEL, beta, False)[2]
+    assert st == pytest.approx(float(sim.slot_hist[0, 0, 3]), rel=1e-6)   # St of the last step
+    assert gn == -2.0 * math.sqrt(5.0 / 6.0) * beta * math.sqrt(sn * m)
