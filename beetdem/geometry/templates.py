@@ -29,7 +29,7 @@ from beetdem.materials import BEET
 from .beet import representative_beet_mesh
 from .clump import ClumpParameters, fill_spheres
 from .massprops import clump_template, union_mass_properties
-from .mesh import load_mesh, mesh_sha256, principal_dimensions, principal_frame
+from .mesh import check_mesh, load_mesh, mesh_sha256, principal_dimensions, principal_frame
 from .quality import clump_quality
 from .template_io import load_template, save_template
 
@@ -108,16 +108,40 @@ def bonded_pair(mesh_body, centres, radii, density: float = BEET.density, mass_f
                         material="beet", name=name, metadata=meta)
 
 
-def regenerate(outdir=REFERENCE_DIR, params: ClumpParameters = REPRESENTATIVE_CLUMP) -> dict:
-    """Rewrite the mesh, the 14-sphere clump and the bonded pair under ``outdir``."""
+MESH_UNITS = {"m": 1.0, "mm": 1e-3}
+"""Length units a mesh file may be given in (factor to metres)."""
+
+
+def regenerate(outdir=REFERENCE_DIR, params: ClumpParameters = REPRESENTATIVE_CLUMP,
+               mesh_file=None, mesh_unit: str = "m") -> dict:
+    """Rewrite the mesh, the 14-sphere clump and the bonded pair under ``outdir``.
+
+    By default the mesh is the parametric representative root
+    (:func:`~.beet.representative_beet_mesh`).  ``mesh_file`` (STL/OBJ/PLY, lengths in
+    ``mesh_unit``: "m" or "mm") replaces it by a scanned root: the file is checked and
+    repaired like any mesh (:func:`~.mesh.check_mesh`), stored in metres as the
+    geometry's STL, and the clump and the pair are built from it the same way.  Every
+    experiment and pipeline reads the geometry from ``reference/geometry/``, so
+    regenerating that folder from a scan calibrates the scanned root (the sidecars record
+    the file's name and SHA-256)."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     stl = outdir / MESH_FILE
-    representative_beet_mesh().export(stl)
+    if mesh_file is None:
+        representative_beet_mesh().export(stl)
+        generator = "beetdem.geometry.beet.representative_beet_mesh()"
+    else:
+        if mesh_unit not in MESH_UNITS:
+            raise ValueError(f"mesh_unit must be one of {sorted(MESH_UNITS)}, got {mesh_unit!r}")
+        mesh_file = Path(mesh_file)
+        scan = check_mesh(load_mesh(mesh_file))
+        scan.apply_scale(MESH_UNITS[mesh_unit])
+        scan.export(stl)
+        generator = (f"scanned mesh {mesh_file.name} (sha256 "
+                     f"{hashlib.sha256(mesh_file.read_bytes()).hexdigest()}, unit {mesh_unit})")
     raw = stl.read_bytes()
     mesh = load_mesh(stl)
-    source = dict(file=MESH_FILE, sha256=hashlib.sha256(raw).hexdigest(),
-                  generator="beetdem.geometry.beet.representative_beet_mesh()")
+    source = dict(file=MESH_FILE, sha256=hashlib.sha256(raw).hexdigest(), generator=generator)
     template, clump, quality = build_clump_template(
         mesh, params, name="representative sugar beet, 14 spheres", source=source)
     meta = dict(template.metadata, generator="scripts/regenerate_geometry.py")
@@ -149,5 +173,5 @@ def representative_mesh_path() -> Path:
     return REFERENCE_DIR / MESH_FILE
 
 
-__all__ = ["REPRESENTATIVE_CLUMP", "bonded_pair", "bonded_pair_template", "build_clump_template",
+__all__ = ["MESH_UNITS", "REPRESENTATIVE_CLUMP", "bonded_pair", "bonded_pair_template", "build_clump_template",
            "regenerate", "representative_beet_template", "representative_mesh_path"]
