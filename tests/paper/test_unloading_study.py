@@ -215,3 +215,42 @@ def test_the_2500_beet_heap_meets_the_height_and_lone_beet_criteria(study):
     runs = _halved(study, 2500, 870)
     assert runs.pile_height_diameters.mean() >= 3.0
     assert (runs.detached_beets / runs.n_beets).mean() <= 0.10
+
+
+SIXTH_STUDY = "larger-heap"   # NOTES.md, "Sixth unloading study", declared before its runs
+
+
+def _larger(study):
+    runs = _candidate(study[study.study == SIXTH_STUDY], 4500, 1170, 800, 500, "steel")
+    assert set(runs.seed) == {0, 1, 2} and (runs.dt_fraction == 0.1).all()
+    return runs
+
+
+def test_the_sixth_study_ran_its_declared_runs(study):
+    assert len(_larger(study)) == 3
+
+
+@pytest.mark.xfail(strict=True, reason="sixth unloading study: 2500 -> 4500 beets raised the angle "
+                                        "28.79 -> 33.32 deg (SE 0.46, 0.27): still not converged (NOTES.md)")
+def test_more_beets_again_leave_the_angle_unchanged(study):
+    assert _insensitive(_halved(study, 2500, 870).angle_deg, _larger(study).angle_deg)
+
+
+@pytest.mark.xfail(strict=True, reason="sixth unloading study: 591-636 of the 4500 beets stayed in the "
+                                        "container: the heap grows into the container bottom at 0.8 m, "
+                                        "so it fails criterion (iv) (NOTES.md)")
+def test_the_4500_beet_heap_is_a_pile_by_the_declared_rule(study):
+    assert is_pile(_larger(study))
+
+
+def test_the_4500_beet_heap_meets_the_height_and_lone_beet_criteria(study):
+    runs = _larger(study)
+    assert runs.pile_height_diameters.mean() >= 3.0
+    assert (runs.detached_beets / runs.n_beets).mean() <= 0.10
+
+
+def test_the_4500_beet_heap_holds_more_than_a_tenth_of_the_load_in_the_container(study):
+    """What (iv)'s failure is: not a few stragglers, as at 2500 beets, but the load above a heap
+    that has reached the container bottom."""
+    runs = _larger(study)
+    assert (runs.retained_beets / runs.n_beets).min() > 0.10
