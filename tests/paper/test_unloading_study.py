@@ -254,3 +254,23 @@ def test_the_4500_beet_heap_holds_more_than_a_tenth_of_the_load_in_the_container
     that has reached the container bottom."""
     runs = _larger(study)
     assert (runs.retained_beets / runs.n_beets).min() > 0.10
+
+
+SEVENTH_STUDY = "larger-heap-high-release"   # NOTES.md, "Seventh unloading study", declared before its runs
+
+
+def _high_release(study):
+    runs = _candidate(study[study.study == SEVENTH_STUDY], 4500, 1170, 1600, 500, "steel")
+    assert set(runs.seed) == {0, 1, 2} and (runs.dt_fraction == 0.1).all()
+    return runs
+
+
+def test_the_4500_beet_heap_released_from_1_6_m_is_a_pile_by_the_declared_rule(study):
+    assert is_pile(_high_release(study))
+
+
+@pytest.mark.xfail(strict=True, reason="seventh unloading study: released from 1.6 m instead of 0.8 m the "
+                                        "4500-beet heap stands at 22.65 deg instead of 33.32 deg (SE 0.28, "
+                                        "0.27): the release height sets this test's angle (NOTES.md)")
+def test_the_release_height_leaves_the_4500_beet_angle_unchanged(study):
+    assert _insensitive(_larger(study).angle_deg, _high_release(study).angle_deg)
