@@ -274,3 +274,20 @@ def test_the_4500_beet_heap_released_from_1_6_m_is_a_pile_by_the_declared_rule(s
                                         "0.27): the release height sets this test's angle (NOTES.md)")
 def test_the_release_height_leaves_the_4500_beet_angle_unchanged(study):
     assert _insensitive(_larger(study).angle_deg, _high_release(study).angle_deg)
+
+
+EIGHTH_STUDY = "free-pile-size"   # NOTES.md, "Eighth unloading study", declared before its runs
+
+
+def test_the_2500_beet_heap_released_from_1_6_m_is_a_pile_by_the_declared_rule(study):
+    runs = _candidate(study[study.study == EIGHTH_STUDY], 2500, 870, 1600, 500, "steel")
+    assert set(runs.seed) == {0, 1, 2} and (runs.dt_fraction == 0.1).all()
+    assert is_pile(runs)
+
+
+@pytest.mark.xfail(strict=True, reason="eighth unloading study: from 1.6 m, 2500 -> 4500 beets raised the "
+                                        "angle 17.90 -> 22.65 deg (SE 0.68, 0.28): the free pile is not "
+                                        "converged in its size (NOTES.md)")
+def test_more_beets_leave_the_free_pile_angle_from_1_6_m_unchanged(study):
+    small = _candidate(study[study.study == EIGHTH_STUDY], 2500, 870, 1600, 500, "steel")
+    assert _insensitive(small.angle_deg, _high_release(study).angle_deg)
