@@ -142,8 +142,9 @@ def regenerate(outdir=REFERENCE_DIR, params: ClumpParameters = REPRESENTATIVE_CL
     raw = stl.read_bytes()
     mesh = load_mesh(stl)
     source = dict(file=MESH_FILE, sha256=hashlib.sha256(raw).hexdigest(), generator=generator)
+    name = ("representative sugar beet" if mesh_file is None else f"scanned root {mesh_file.name}")
     template, clump, quality = build_clump_template(
-        mesh, params, name="representative sugar beet, 14 spheres", source=source)
+        mesh, params, name=f"{name}, {params.n_spheres} spheres", source=source)
     meta = dict(template.metadata, generator="scripts/regenerate_geometry.py")
     save_template(outdir / CLUMP_FILE, template, meta)
     pair = bonded_pair(clump.mesh, clump.centres, clump.radii, metadata=dict(
