@@ -291,3 +291,15 @@ def test_the_2500_beet_heap_released_from_1_6_m_is_a_pile_by_the_declared_rule(s
 def test_more_beets_leave_the_free_pile_angle_from_1_6_m_unchanged(study):
     small = _candidate(study[study.study == EIGHTH_STUDY], 2500, 870, 1600, 500, "steel")
     assert _insensitive(small.angle_deg, _high_release(study).angle_deg)
+
+
+NINTH_STUDY = "optimum-free-pile"   # NOTES.md, "Ninth unloading study", declared before its runs
+
+
+def test_the_eq10_optimum_unloaded_as_a_free_4500_beet_pile_is_a_pile_and_misses_the_field_angle(study):
+    """Reported, not adopted: 27.27 deg, 14 % below 31.76 (the committed U4 validation: 29.5 %)."""
+    runs = _candidate(study[study.study == NINTH_STUDY], 4500, 1170, 1600, 500, "steel")
+    assert set(runs.seed) == {3001, 3002, 3003}
+    assert (runs.restitution == 0.8).all() and (runs.static_friction == 1.084).all()
+    assert is_pile(runs)
+    assert abs(runs.angle_deg.mean() - 31.76) / 31.76 > 0.02
