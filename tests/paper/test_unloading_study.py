@@ -220,10 +220,16 @@ def test_the_2500_beet_heap_meets_the_height_and_lone_beet_criteria(study):
 SIXTH_STUDY = "larger-heap"   # NOTES.md, "Sixth unloading study", declared before its runs
 
 
-def _larger(study):
-    runs = _candidate(study[study.study == SIXTH_STUDY], 4500, 1170, 800, 500, "steel")
-    assert set(runs.seed) == {0, 1, 2} and (runs.dt_fraction == 0.1).all()
+def _at_halved_step(study, name, n_beets, radius_mm, height_mm, seeds=(0, 1, 2)):
+    """The rows of one declared design of the sixth to ninth studies (steel floor, door
+    0.5 m/s, dt_fraction 0.1), checked to hold exactly the declared seeds."""
+    runs = _candidate(study[study.study == name], n_beets, radius_mm, height_mm, 500, "steel")
+    assert set(runs.seed) == set(seeds) and (runs.dt_fraction == 0.1).all()
     return runs
+
+
+def _larger(study):
+    return _at_halved_step(study, SIXTH_STUDY, 4500, 1170, 800)
 
 
 def test_the_sixth_study_ran_its_declared_runs(study):
@@ -260,9 +266,7 @@ SEVENTH_STUDY = "larger-heap-high-release"   # NOTES.md, "Seventh unloading stud
 
 
 def _high_release(study):
-    runs = _candidate(study[study.study == SEVENTH_STUDY], 4500, 1170, 1600, 500, "steel")
-    assert set(runs.seed) == {0, 1, 2} and (runs.dt_fraction == 0.1).all()
-    return runs
+    return _at_halved_step(study, SEVENTH_STUDY, 4500, 1170, 1600)
 
 
 def test_the_4500_beet_heap_released_from_1_6_m_is_a_pile_by_the_declared_rule(study):
@@ -280,16 +284,14 @@ EIGHTH_STUDY = "free-pile-size"   # NOTES.md, "Eighth unloading study", declared
 
 
 def test_the_2500_beet_heap_released_from_1_6_m_is_a_pile_by_the_declared_rule(study):
-    runs = _candidate(study[study.study == EIGHTH_STUDY], 2500, 870, 1600, 500, "steel")
-    assert set(runs.seed) == {0, 1, 2} and (runs.dt_fraction == 0.1).all()
-    assert is_pile(runs)
+    assert is_pile(_at_halved_step(study, EIGHTH_STUDY, 2500, 870, 1600))
 
 
 @pytest.mark.xfail(strict=True, reason="eighth unloading study: from 1.6 m, 2500 -> 4500 beets raised the "
                                         "angle 17.90 -> 22.65 deg (SE 0.68, 0.28): the free pile is not "
                                         "converged in its size (NOTES.md)")
 def test_more_beets_leave_the_free_pile_angle_from_1_6_m_unchanged(study):
-    small = _candidate(study[study.study == EIGHTH_STUDY], 2500, 870, 1600, 500, "steel")
+    small = _at_halved_step(study, EIGHTH_STUDY, 2500, 870, 1600)
     assert _insensitive(small.angle_deg, _high_release(study).angle_deg)
 
 
@@ -298,8 +300,7 @@ NINTH_STUDY = "optimum-free-pile"   # NOTES.md, "Ninth unloading study", declare
 
 def test_the_eq10_optimum_unloaded_as_a_free_4500_beet_pile_is_a_pile_and_misses_the_field_angle(study):
     """Reported, not adopted: 27.27 deg, 14 % below 31.76 (the committed U4 validation: 29.5 %)."""
-    runs = _candidate(study[study.study == NINTH_STUDY], 4500, 1170, 1600, 500, "steel")
-    assert set(runs.seed) == {3001, 3002, 3003}
+    runs = _at_halved_step(study, NINTH_STUDY, 4500, 1170, 1600, seeds=(3001, 3002, 3003))
     assert (runs.restitution == 0.8).all() and (runs.static_friction == 1.084).all()
     assert is_pile(runs)
     assert abs(runs.angle_deg.mean() - 31.76) / 31.76 > 0.02
