@@ -275,8 +275,8 @@ def run(pile: str, repeats: int, settle: int) -> dict:
 
     def args_pf():
         return (n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, vel, vel_pred, w_half,
-                w_pred, mass, inertia, body_mat, sim.pair_table, False, dt, hist0.copy(), rhist0.copy(),
-                p_force, p_torque, p_cp, p_roll, p_delta, p_energy)
+                w_pred, mass, inertia, body_mat, sim.pair_table, False, dt, False, hist0.copy(),
+                rhist0.copy(), p_force, p_torque, p_cp, p_roll, p_delta)
     f_r, t_r, r_r, a_r = np.zeros((nb, 3)), np.zeros((nb, 3)), np.zeros(nb), np.zeros((nb, 6))
     zero_g = np.zeros(3)
 

@@ -135,15 +135,15 @@ def profile_simulation(sim, threads: int, steps: int) -> dict:
         t1 = pc(); acc["build_pairs"] += t1 - t; t = t1  # noqa: E702
         n_pairs = sim._counters[1]
         pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, vel,
-                       vel_pred, w_half, w_pred, mass, inertia, body_mat, table, clip, dt, hist,
-                       rhist, p_force, p_torque, p_cp, p_roll, p_delta, p_energy)
+                       vel_pred, w_half, w_pred, mass, inertia, body_mat, table, clip, dt,
+                       contact_torques, hist, rhist, p_force, p_torque, p_cp, p_roll, p_delta)
         t1 = pc(); acc["pair_forces"] += t1 - t; t = t1  # noqa: E702
         wall_forces(elem_pos, elem_radius, elem_body, pos, vel, vel_pred, w_half, w_pred, mass,
                        inertia, body_mat, table, clip, dt, kind, wmat, geom_cur, kin, tri_start,
                        tri_cur, tri_vert, tri_edge, tri_key, edge_tris, edge_verts, edge_key,
                        vert_key, vert_tri_start, vert_tris, slot_n, slot_key, slot_wall, slot_hist,
                        slot_rhist, slot_force, slot_torque, slot_cp, slot_roll, slot_delta,
-                       slot_energy, cand_f, cand_i, new_f, new_i, overflow, wc_n, wc_wall, wc_tri)
+                       cand_f, cand_i, new_f, new_i, overflow, wc_n, wc_wall, wc_tri)
         t1 = pc(); acc["wall_forces"] += t1 - t; t = t1  # noqa: E702
         reduce_forces(body_elem_start, pos, mass, g, row_start, col_start, col_pair,
                          p_force, p_torque, p_cp, p_roll, slot_n, slot_force, slot_torque, slot_cp,

@@ -226,6 +226,16 @@ def _tangential_step(nx, ny, nz, vtx, vty, vtz, utx, uty, utz, spin_n, hx, hy, h
 
 
 @_inlined_kernel
+def elastic_energy(estar, rstar, delta, hx, hy, hz, st):
+    """Energy stored in one contact [J]: the Hertz spring's 8/15 E* √R* δ^{5/2} = (2/5) Fn_el δ
+    plus the tangential spring's ½ St |δt|², for the overlap δ [m], the history δt = (hx, hy,
+    hz) [m] and stiffness St [N/m] a step left behind — the expressions of :func:`contact_step`
+    in the same order, so the value is bitwise the one it returns."""
+    f_el = 4.0 / 3.0 * estar * math.sqrt(rstar * delta) * delta
+    return 0.4 * f_el * delta + 0.5 * st * (hx * hx + hy * hy + hz * hz)
+
+
+@_inlined_kernel
 def rolling_epsd(nx, ny, nz, wx, wy, wz, px, py, pz, rhist, sn, rstar, mu_r, eta_r,
                  inertia_r, fn_total, dt):
     """:func:`_rolling_epsd_step` on the rolling history array ``rhist`` (3 floats),

@@ -37,9 +37,16 @@ def _mean_inertia(inertia, b):
 
 @kernel(parallel=True)
 def pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred,
-                w_half, w_pred, mass, inertia, body_mat, pair_table, clip, dt,
-                hist, rhist, out_force, out_torque, out_cp, out_roll, out_delta, out_energy):
+                w_half, w_pred, mass, inertia, body_mat, pair_table, clip, dt, contact_torques,
+                hist, rhist, out_force, out_torque, out_cp, out_roll, out_delta):
     """Hertz–Mindlin forces of every candidate element pair (force on element i).
+
+    ``contact_torques`` False (allowed only when no interaction of the table is epsd, the
+    one rolling model with a torque of its own and a rolling history): out_torque and
+    rhist are then neither written nor needed — :func:`beetdem.engine.integrate.reduce_forces`
+    skips the torques on the same condition — which saves six stores per pair.  The
+    contacts' elastic energy is not stored here: :mod:`beetdem.engine.energy` computes it
+    from the overlap and the history when asked.
 
     Element, body and material indices are read as unsigned (``np.uint64``): Numba
     then omits the negative-index wrap-around (a sign test and an add per array and
@@ -57,13 +64,13 @@ def pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, 
             hist[p, 3] = 0.0
             for c in range(3):
                 hist[p, c] = 0.0
-                rhist[p, c] = 0.0
                 out_force[p, c] = 0.0
-                out_torque[p, c] = 0.0
+                if contact_torques:
+                    rhist[p, c] = 0.0
+                    out_torque[p, c] = 0.0
             out_roll[p, 0] = 0.0
             out_roll[p, 1] = 0.0
             out_delta[p] = 0.0
-            out_energy[p] = 0.0
             continue
         nx, ny, nz = rx / d, ry / d, rz / d
         a = elem_radius[i] - 0.5 * delta
@@ -91,7 +98,7 @@ def pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, 
             arm_j = math.sqrt((cpx - pos[bj, 0])**2 + (cpy - pos[bj, 1])**2 + (cpz - pos[bj, 2])**2)
         spin_n = 0.5 * ((w_half[bi, 0] + w_half[bj, 0]) * nx + (w_half[bi, 1] + w_half[bj, 1]) * ny
                         + (w_half[bi, 2] + w_half[bj, 2]) * nz)
-        (fx, fy, fz, mx, my, mz, roll_i, roll_j, energy,
+        (fx, fy, fz, mx, my, mz, roll_i, roll_j, _,
          h0, h1, h2, h3, r0, r1, r2) = contact_step(
             (pair_table[mi, mj, P_ESTAR], pair_table[mi, mj, P_GSTAR],
              pair_table[mi, mj, P_BETA], pair_table[mi, mj, P_MUS], pair_table[mi, mj, P_MUR],
@@ -111,12 +118,12 @@ def pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, 
             rhist[p, 1] = r1
             rhist[p, 2] = r2
         out_force[p, 0], out_force[p, 1], out_force[p, 2] = fx, fy, fz
-        out_torque[p, 0], out_torque[p, 1], out_torque[p, 2] = mx, my, mz
+        if contact_torques:
+            out_torque[p, 0], out_torque[p, 1], out_torque[p, 2] = mx, my, mz
         out_cp[p, 0], out_cp[p, 1], out_cp[p, 2] = cpx, cpy, cpz
         out_roll[p, 0] = roll_i
         out_roll[p, 1] = roll_j
         out_delta[p] = delta
-        out_energy[p] = energy
 
 
 @kernel
@@ -279,7 +286,7 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
                 wall_kind, wall_mat, geom_cur, wall_kin, tri_start, tri_cur, tri_vert, tri_edge,
                 tri_key, edge_tris, edge_verts, edge_key, vert_key, vert_tri_start, vert_tris,
                 slot_n, slot_key, slot_wall, slot_hist, slot_rhist, slot_force, slot_torque,
-                slot_cp, slot_roll, slot_delta, slot_energy, cand_f, cand_i, new_f, new_i,
+                slot_cp, slot_roll, slot_delta, cand_f, cand_i, new_f, new_i,
                 overflow, wc_n, wc_wall, wc_tri):
     """Element–wall contacts of every element (force on the element), slot by slot.
 
@@ -371,7 +378,7 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
             arm = math.sqrt((cpx - pos[b, 0])**2 + (cpy - pos[b, 1])**2 + (cpz - pos[b, 2])**2)
             mb = body_mat[b]
             mw = wall_mat[w]
-            (fx, fy, fz, mx, my, mz, roll_i, roll_j, energy,
+            (fx, fy, fz, mx, my, mz, roll_i, roll_j, _,
              h0, h1, h2, h3, r0, r1, r2) = contact_step(
                 (pair_table[mb, mw, P_ESTAR], pair_table[mb, mw, P_GSTAR],
                  pair_table[mb, mw, P_BETA], pair_table[mb, mw, P_MUS], pair_table[mb, mw, P_MUR],
@@ -389,7 +396,6 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
             new_f[t, k, 7], new_f[t, k, 8], new_f[t, k, 9] = fx, fy, fz
             new_f[t, k, 10], new_f[t, k, 11], new_f[t, k, 12] = mx, my, mz
             new_f[t, k, 13] = roll_i
-            new_f[t, k, 14] = energy
         for k in range(n_new):
             slot_key[e, k] = new_i[t, k, 0]
             slot_wall[e, k] = new_i[t, k, 1]
@@ -402,7 +408,6 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
                 slot_hist[e, k, c] = new_f[t, k, 15 + c]
                 slot_rhist[e, k, c] = new_f[t, k, 19 + c]
             slot_roll[e, k] = new_f[t, k, 13]
-            slot_energy[e, k] = new_f[t, k, 14]
         for k in range(n_new, slot_n[e]):
             slot_key[e, k] = EMPTY_KEY
         slot_n[e] = n_new

@@ -56,7 +56,7 @@ def _rolling_impulse_isotropic(m_r, h, lx, ly, lz):
     return True, lx - j * dx, ly - j * dy, lz - j * dz, dx, dy, dz
 
 
-@kernel
+@kernel(inline=True)
 def _rolling_impulse_body(iso, m_r, h, q0, q1, q2, q3, lx, ly, lz, i1, i2, i3):
     """The rolling impulse of one body: the isotropic form when ``iso`` (I1 = I2 = I3),
     else the general one (both return (applied, lx, ly, lz, dx, dy, dz))."""

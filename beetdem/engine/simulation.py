@@ -27,6 +27,7 @@ from beetdem._jit import serial
 from beetdem.engine import contacts as _c
 from beetdem.engine import integrate as _i
 from beetdem.engine.contact_law import pair_parameter_table
+from beetdem.engine.energy import contact_energies
 from beetdem.engine.health import first_non_finite_body, first_nonzero, first_runaway_body
 from beetdem.engine.stability import stable_time_step
 from beetdem.engine.neighbours import build_pairs
@@ -456,7 +457,12 @@ class Simulation:
         return float(-np.sum(self.mass * (self.pos @ self.gravity)))
 
     def elastic_energy(self) -> float:
-        """Energy stored in the normal and tangential springs of all contacts [J]."""
+        """Energy stored in the normal and tangential springs of all contacts [J], computed
+        from the contacts' overlaps and histories (:mod:`beetdem.engine.energy`)."""
+        contact_energies(self.n_pairs, self.pair_i, self.pair_j, self.elem_radius,
+                         self.elem_body, self.body_mat, self.walls.material, self.pair_table,
+                         self.pair_delta, self.pair_hist, self.slot_n, self.slot_wall,
+                         self.slot_delta, self.slot_hist, self.pair_energy, self.slot_energy)
         occupied = np.arange(self.slot_key.shape[1])[None, :] < self.slot_n[:, None]
         return float(self.pair_energy[:self.n_pairs].sum() + self.slot_energy[occupied].sum())
 

@@ -41,25 +41,27 @@ def compute_forces(dt, gravity, clip, pair_table, n_pairs, B, E, P, W, S):
     (slot_n, slot_key, slot_wall, slot_hist, slot_rhist, slot_force, slot_torque, slot_cp,
      slot_roll, slot_delta, slot_energy, cand_f, cand_i, new_f, new_i, overflow, wc_n, wc_wall,
      wc_tri, wc_tau, wall_speed) = S
+    contact_torques = _any_epsd(pair_table)
     pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, vel, vel_pred,
-                w_half, w_pred, mass, inertia, body_mat, pair_table, clip, dt, hist, rhist,
-                p_force, p_torque, p_cp, p_roll, p_delta, p_energy)
+                w_half, w_pred, mass, inertia, body_mat, pair_table, clip, dt, contact_torques,
+                hist, rhist, p_force, p_torque, p_cp, p_roll, p_delta)
     wall_forces(elem_pos, elem_radius, elem_body, pos, vel, vel_pred, w_half, w_pred, mass,
                 inertia, body_mat, pair_table, clip, dt, kind, wmat, geom_cur, kin, tri_start,
                 tri_cur, tri_vert, tri_edge, tri_key, edge_tris, edge_verts, edge_key, vert_key,
                 vert_tri_start, vert_tris, slot_n, slot_key, slot_wall, slot_hist, slot_rhist,
-                slot_force, slot_torque, slot_cp, slot_roll, slot_delta, slot_energy, cand_f,
+                slot_force, slot_torque, slot_cp, slot_roll, slot_delta, cand_f,
                 cand_i, new_f, new_i, overflow, wc_n, wc_wall, wc_tri)
     reduce_forces(body_elem_start, pos, mass, gravity, row_start, col_start, col_pair,
                   p_force, p_torque, p_cp, p_roll, slot_n, slot_force, slot_torque, slot_cp,
-                  slot_roll, force, torque, roll, acc, _any_epsd(pair_table))
+                  slot_roll, force, torque, roll, acc, contact_torques)
 
 
 @kernel
 def _any_epsd(pair_table):
     """True if some material pair uses the epsd rolling model — the only sub-model that
-    gives a contact its own torque (with none, every pair/slot torque is +0.0 and
-    reduce_forces may skip them, bitwise neutrally)."""
+    gives a contact its own torque and a rolling history (with none, every pair/slot torque
+    is +0.0: pair_forces need not write them nor reduce_forces read them, bitwise
+    neutrally)."""
     for a in range(pair_table.shape[0]):
         for b in range(pair_table.shape[1]):
             if pair_table[a, b, P_ROLL] == ROLL_EPSD:

@@ -15,8 +15,11 @@ from hypothesis import strategies as st
 
 from beetdem.engine.contact_law import (N_PAIR_PARAMS, P_BETA, P_ESTAR, P_ETA_R, P_GSTAR, P_MUR,
                                         P_MUS, P_ROLL, damping_ratio_beta, normal_hertz,
-                                        pair_parameter_table, resolve_contact)
+                                        elastic_energy, pair_parameter_table,
+                                        resolve_contact)
 from beetdem.engine.contacts import pair_forces
+from beetdem.engine.energy import contact_energies
+from beetdem.engine.step import _any_epsd
 from beetdem.materials import BEET, BEET_BEET, Interaction
 from tests.property.property_scenes import rotation_matrix, unit
 
@@ -82,6 +85,21 @@ def call_resolve(params, clip, c):
     return np.array(out), hist[:3], rhist
 
 
+# ----------------------------------------------------------------------------- elastic energy
+@FAST
+@given(params=pair_rows(), clip=st.booleans(), c=contact_inputs())
+def test_elastic_energy_computed_on_demand_is_bitwise_the_energy_of_the_contact_law(params, clip, c):
+    """The step does not store contact energies; ``elastic_energy`` recomputes one from the
+    overlap and the history the law left behind, and must give exactly the law's value."""
+    hist = np.array([*c["hist"], c.get("st_old", 0.0)], float)
+    out = resolve_contact(params, clip, c["dt"], *c["n"], c["delta"], c["rstar"], c["mstar"],
+                          c["inertia_r"], *c["uh"], *c["vp"], *c["wh"], *c["wp"],
+                          float(np.dot(c["wh"], c["n"])), hist, np.array(c["rhist"], float),
+                          c["arm_i"], c["arm_j"])
+    again = elastic_energy(params[P_ESTAR], c["rstar"], c["delta"], *hist)
+    assert again == out[8] and again > 0.0
+
+
 # ----------------------------------------------------------------------------- Coulomb
 @FAST
 @given(params=pair_rows(), clip=st.booleans(), c=contact_inputs())
@@ -144,8 +162,12 @@ class PairKernel:
         omega = np.ascontiguousarray(omega, float)
         pair_forces(1, np.array([0]), np.array([1]), pos, self.radii, np.array([0, 1]), pos,
                     vel, vel, omega, omega, self.mass, self.inertia, np.array([0, 0]), self.table,
-                    False, dt, self.hist, self.rhist, self.force, self.torque, self.cp, self.roll,
-                    self.delta, self.energy)
+                    False, dt, bool(_any_epsd(self.table)), self.hist, self.rhist, self.force,
+                    self.torque, self.cp, self.roll, self.delta)
+        contact_energies(1, np.array([0]), np.array([1]), self.radii, np.array([0, 1]),
+                         np.array([0, 0]), np.zeros(0, np.int64), self.table, self.delta,
+                         self.hist, np.zeros(2, np.int64), np.zeros((2, 1), np.int64),
+                         np.zeros((2, 1)), np.zeros((2, 1, 4)), self.energy, np.zeros((2, 1)))
 
 
 def _kernel_distance(pos):
@@ -160,16 +182,24 @@ def _kernel_distance(pos):
 def test_no_force_without_overlap(n, gap, vel, omega, hist, rhist, epsd):
     """Two elements that do not overlap (gap ≥ 0, exactly touching included) exert
     no force, torque, rolling resistance or elastic energy on each other, whatever
-    their velocities and whatever history the pair carried; the history is cleared."""
+    their velocities and whatever history the pair carried; the history is cleared.
+    The contact torque and the rolling history exist only for the epsd rolling model:
+    without an epsd interaction the kernel leaves them as they are (they stay zero in a
+    simulation, which never writes them, and nothing reads them)."""
     k = PairKernel(table=TABLE_EPSD if epsd else TABLE)
     k.hist[0, :3], k.rhist[0] = hist, rhist
     k.hist[0, 3] = 1e5
+    torque_before, rhist_before = k.torque.copy(), k.rhist.copy()
     pos = np.array([0.5 * (2 * R_BEET + gap) * n, -0.5 * (2 * R_BEET + gap) * n]) + 0.3
     while _kernel_distance(pos) < 2 * R_BEET:     # undo round-off that would make an overlap
         pos[0] = np.nextafter(pos[0], pos[0] + n)
     k(pos, np.array(vel), np.array(omega), 2e-4)
-    for arr in (k.force, k.torque, k.roll, k.delta, k.energy, k.hist, k.rhist):
+    for arr in (k.force, k.roll, k.delta, k.energy, k.hist):
         assert np.all(arr == 0.0)
+    if epsd:
+        assert np.all(k.torque == 0.0) and np.all(k.rhist == 0.0)
+    else:
+        assert np.array_equal(k.torque, torque_before) and np.array_equal(k.rhist, rhist_before)
 
 
 # ----------------------------------------------------------------------------- objectivity

@@ -64,7 +64,7 @@ def _wall_call(sim, S):
     _c.wall_forces(elem_pos, elem_radius, elem_body, pos, vel, vel_pred, w_half, w_pred, mass,
                    inertia, body_mat, sim.pair_table, sim.clip_normal, sim.dt, kind, wmat, geom_cur,
                    kin, tri_start, tri_cur, tri_vert, tri_edge, tri_key, edge_tris, edge_verts,
-                   edge_key, vert_key, vert_tri_start, vert_tris, *S[:19])
+                   edge_key, vert_key, vert_tri_start, vert_tris, *S[:10], *S[11:19])
     return S
 
 
@@ -83,7 +83,7 @@ def _listed_and_full(seed, steps):
 @given(seed=st.integers(0, 2**31), steps=st.integers(800, 2000))
 def test_wall_candidate_lists_give_the_contacts_of_testing_every_wall(seed, steps):
     sim, listed, full = _listed_and_full(seed, steps)
-    for a, b in zip(listed[:11], full[:11]):         # slot_n … slot_energy
+    for a, b in zip(listed[:10], full[:10]):         # slot_n … slot_delta
         np.testing.assert_array_equal(a, b)
     assert (sim._wc_n >= 0).all()                    # no element overflowed its list
     # a draw caught with every body airborne (seed 0 at step 893: none touches a wall)
