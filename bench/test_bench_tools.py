@@ -230,3 +230,36 @@ def test_yade_sphere_file_must_hold_whole_clumps(tmp_path):
     with pytest.raises(ValueError, match="not a multiple of --clump-size 14"):
         ycp.read_spheres(str(path), 14)
     assert len(ycp.read_spheres(str(path), 5)) == 15
+
+
+# ----------------------------------------------------------------------------- perf_kernels
+def test_perf_kernels_names_a_numba_symbol_by_its_own_function():
+    import perf_kernels as pk
+    mangled = ("_ZN7beetdem6engine9integrate21_rolling_impulse_bodyB3v81B56c8tJTIeFIjxB2IKSgI4"
+               "CrvQCk0Z4yRYcWsBAK4JJIqUWsIgmAA_3d_3dEbdddddddddddd")
+    assert pk.short_name(mangled) == "_rolling_impulse_body"
+    assert pk.short_name("__sincos_fma") == "__sincos_fma"
+
+
+def test_perf_kernels_maps_every_function_of_the_step_loop_to_an_address():
+    """The perf map covers the code advance() runs, each loop body labelled by its kernel."""
+    import subprocess
+    code = (
+        "import os, sys; sys.path.insert(0, %r)\n"
+        "import perf_kernels as pk\n"
+        "from beetdem.experiments import drop\n"
+        "from beetdem.engine.simulation import Simulation\n"
+        "from beetdem.engine import contacts\n"
+        "from beetdem._jit import serial\n"
+        "sim = Simulation(drop.build_scene(drop.DropParams(height=0.05)))\n"
+        "sim.advance(2)\n"
+        "path, labels = pk.write_perf_map(sim._k.advance, [('pair_forces', serial(contacts.pair_forces))])\n"
+        "rows = [l.split() for l in open(path)]\n"
+        "os.remove(path)\n"
+        "print(len(rows), sum(r[2].startswith('pair_forces:') for r in rows))\n"
+    ) % os.path.dirname(os.path.abspath(__file__))
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(__import__("tempfile").mkdtemp()))
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert out.returncode == 0, out.stderr[-2000:]
+    n_rows, n_pair = map(int, out.stdout.split())
+    assert n_rows > 5 and n_pair >= 1
