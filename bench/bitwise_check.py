@@ -20,7 +20,7 @@ floating-point operations in the same order).  One thread, fixed seeds.
 Printed per scene: sha256 over pos, quat, vel, angmom (float64 bytes), the step
 count and the contact count.  Usage::
 
-    PYTHONPATH=. python3 bench/bitwise_check.py [--steps 1500]
+    PYTHONPATH=. python3 bench/bitwise_check.py [--steps 1500] [--threads 2]
 """
 
 from __future__ import annotations
@@ -89,16 +89,16 @@ def tilting_scene() -> Scene:
     return scene
 
 
-def run_case(name: str, steps: int) -> dict:
+def run_case(name: str, steps: int, threads: int = 1) -> dict:
     t0 = time.perf_counter()
     if name == "tilting-plate":
-        sim = Simulation(tilting_scene(), threads=1)
+        sim = Simulation(tilting_scene(), threads=threads)
         sim.advance(2 * steps)
     else:
         kind, bb = (("analytic", BEET_BEET) if name == "clumps-cylinder"
                     else ("mesh", dataclasses.replace(BEET_BEET, rolling_model="epsd")))
         scene, cyl = cylinder_scene(kind, bb)
-        sim = Simulation(scene, threads=1)
+        sim = Simulation(scene, threads=threads)
         sim.advance(steps)
         start_wall_motion_now(sim, cyl, (0.0, 0.0, LIFT_SPEED), 10.0)
         sim.advance(steps)
@@ -111,9 +111,11 @@ def run_case(name: str, steps: int) -> dict:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--steps", type=int, default=1500, help="steps per phase (default 1500)")
+    p.add_argument("--threads", type=int, default=1,
+                   help="Numba threads (1: the serial twins; 2: the parallel kernels, which must give the same hashes)")
     args = p.parse_args(argv)
     for name in ("clumps-cylinder", "clumps-mesh-epsd", "tilting-plate"):
-        r = run_case(name, args.steps)
+        r = run_case(name, args.steps, args.threads)
         print(f"{r['case']:18s} steps {r['steps']:6d} contacts {r['contacts']}  sha256 {r['sha256']}"
               f"  ({r['seconds']:.1f} s)", flush=True)
     return 0
