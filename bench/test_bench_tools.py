@@ -241,7 +241,7 @@ def test_perf_kernels_names_a_numba_symbol_by_its_own_function():
     assert pk.short_name("__sincos_fma") == "__sincos_fma"
 
 
-def test_perf_kernels_maps_every_function_of_the_step_loop_to_an_address():
+def test_perf_kernels_maps_every_function_of_the_step_loop_to_an_address(tmp_path):
     """The perf map covers the code advance() runs, each loop body labelled by its kernel."""
     import subprocess
     code = (
@@ -258,7 +258,7 @@ def test_perf_kernels_maps_every_function_of_the_step_loop_to_an_address():
         "os.remove(path)\n"
         "print(len(rows), sum(r[2].startswith('pair_forces:') for r in rows))\n"
     ) % os.path.dirname(os.path.abspath(__file__))
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(__import__("tempfile").mkdtemp()))
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))   # fresh: Numba keeps the modules
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
     assert out.returncode == 0, out.stderr[-2000:]
     n_rows, n_pair = map(int, out.stdout.split())
