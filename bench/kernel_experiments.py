@@ -269,7 +269,7 @@ def run(pile: str, repeats: int, settle: int) -> dict:
      vel_pred, w_half, w_pred, omega, omega_dir, acc_b) = B
     elem_body, elem_offset, elem_radius, elem_pos, elem_pos_build = E
     (row_start, pair_i, pair_j, hist, rhist, col_start, col_pair, p_force, p_torque, p_cp,
-     p_roll, p_delta, p_energy) = P
+     p_roll, p_delta) = P
     slot_n0 = np.zeros_like(S[0])   # pairs only: no wall slots in the reduction
     hist0, rhist0 = hist.copy(), rhist.copy()
 

@@ -99,11 +99,11 @@ def profile_simulation(sim, threads: int, steps: int) -> dict:
          vel_pred, w_half, w_pred, omega, omega_dir, acc_b) = B
         elem_body, elem_offset, elem_radius, elem_pos, elem_pos_build = E
         (row_start, pair_i, pair_j, hist, rhist, col_start, col_pair, p_force, p_torque, p_cp,
-         p_roll, p_delta, p_energy) = P
+         p_roll, p_delta) = P
         (kind, wmat, geom_ref, motion, tri_start, tri_ref, tri_vert, tri_edge, tri_key, edge_tris,
          edge_verts, edge_key, vert_key, vert_tri_start, vert_tris, geom_cur, kin, tri_cur) = W
         (slot_n, slot_key, slot_wall, slot_hist, slot_rhist, slot_force, slot_torque, slot_cp,
-         slot_roll, slot_delta, slot_energy, cand_f, cand_i, new_f, new_i, overflow, wc_n, wc_wall,
+         slot_roll, slot_delta, cand_f, cand_i, new_f, new_i, overflow, wc_n, wc_wall,
          wc_tri, wc_tau, wall_speed) = S
         t = pc()
         kick_drift(dt, pos, quat, vel, angmom, force, torque, roll, mass, inertia,

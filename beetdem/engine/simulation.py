@@ -220,14 +220,14 @@ class Simulation:
         E = (self.elem_body, self.elem_offset, self.elem_radius, self.elem_pos, self.elem_pos_build)
         P = (self.row_start, self.pair_i, self.pair_j, self.pair_hist, self.pair_rhist,
              self.col_start, self.col_pair, self.pair_force, self.pair_torque, self.pair_cp,
-             self.pair_roll, self.pair_delta, self.pair_energy)
+             self.pair_roll, self.pair_delta)
         w = self.walls
         W = (w.kind, w.material, w.geometry, w.motion, w.tri_start, w.tri_ref, w.tri_vert,
              w.tri_edge, w.tri_key, w.edge_tris, w.edge_verts, w.edge_key, w.vert_key,
              w.vert_tri_start, w.vert_tris, self.wall_geom_cur, self.wall_kin, self.tri_cur)
         S = (self.slot_n, self.slot_key, self.slot_wall, self.slot_hist, self.slot_rhist,
              self.slot_force, self.slot_torque, self.slot_cp, self.slot_roll, self.slot_delta,
-             self.slot_energy, self._cand_f, self._cand_i, self._new_f, self._new_i, self._overflow,
+             self._cand_f, self._cand_i, self._new_f, self._new_i, self._overflow,
              self._wc_n, self._wc_wall, self._wc_tri, self._wc_tau, self._wall_speed)
         return B, E, P, W, S
 

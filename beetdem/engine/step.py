@@ -35,11 +35,11 @@ def compute_forces(dt, gravity, clip, pair_table, n_pairs, B, E, P, W, S):
      vel_pred, w_half, w_pred, omega, omega_dir, acc) = B
     elem_body, elem_offset, elem_radius, elem_pos, elem_pos_build = E
     (row_start, pair_i, pair_j, hist, rhist, col_start, col_pair, p_force, p_torque, p_cp,
-     p_roll, p_delta, p_energy) = P
+     p_roll, p_delta) = P
     (kind, wmat, geom_ref, motion, tri_start, tri_ref, tri_vert, tri_edge, tri_key, edge_tris,
      edge_verts, edge_key, vert_key, vert_tri_start, vert_tris, geom_cur, kin, tri_cur) = W
     (slot_n, slot_key, slot_wall, slot_hist, slot_rhist, slot_force, slot_torque, slot_cp,
-     slot_roll, slot_delta, slot_energy, cand_f, cand_i, new_f, new_i, overflow, wc_n, wc_wall,
+     slot_roll, slot_delta, cand_f, cand_i, new_f, new_i, overflow, wc_n, wc_wall,
      wc_tri, wc_tau, wall_speed) = S
     contact_torques = _any_epsd(pair_table)
     pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, vel, vel_pred,
@@ -80,7 +80,7 @@ def advance(n_steps, resume, dt, clock, gravity, clip, skin, pair_table, counter
      vel_pred, w_half, w_pred, omega, omega_dir, acc) = B
     elem_body, elem_offset, elem_radius, elem_pos, elem_pos_build = E
     (row_start, pair_i, pair_j, hist, rhist, col_start, col_pair, p_force, p_torque, p_cp,
-     p_roll, p_delta, p_energy) = P
+     p_roll, p_delta) = P
     (kind, wmat, geom_ref, motion, tri_start, tri_ref, tri_vert, tri_edge, tri_key, edge_tris,
      edge_verts, edge_key, vert_key, vert_tri_start, vert_tris, geom_cur, kin, tri_cur) = W
     done = 0
@@ -105,11 +105,11 @@ def advance(n_steps, resume, dt, clock, gravity, clip, skin, pair_table, counter
                     for c in range(3):                 # Numba's shape-error machinery (≈ 3 s)
                         elem_pos_build[e, c] = elem_pos[e, c]
                 build_wall_candidates(clock[0], elem_pos, elem_radius, skin, kind, geom_cur, motion,
-                                      tri_start, tri_cur, S[16], S[17], S[18], S[19], S[20])
-            elif walls_moved(clock[0], motion, S[20], S[19], 0.5 * skin):
+                                      tri_start, tri_cur, S[15], S[16], S[17], S[18], S[19])
+            elif walls_moved(clock[0], motion, S[19], S[18], 0.5 * skin):
                 build_wall_candidates(clock[0], elem_pos_build, elem_radius, skin, kind, geom_cur,
-                                      motion, tri_start, tri_cur, S[16], S[17], S[18], S[19],
-                                      S[20])
+                                      motion, tri_start, tri_cur, S[15], S[16], S[17], S[18],
+                                      S[19])
         resume = False
         compute_forces(dt, gravity, clip, pair_table, counters[1], B, E, P, W, S)
         kick(dt, vel, angmom, quat, force, torque, roll, mass, inertia, omega, omega_dir)

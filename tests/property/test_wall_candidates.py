@@ -64,7 +64,7 @@ def _wall_call(sim, S):
     _c.wall_forces(elem_pos, elem_radius, elem_body, pos, vel, vel_pred, w_half, w_pred, mass,
                    inertia, body_mat, sim.pair_table, sim.clip_normal, sim.dt, kind, wmat, geom_cur,
                    kin, tri_start, tri_cur, tri_vert, tri_edge, tri_key, edge_tris, edge_verts,
-                   edge_key, vert_key, vert_tri_start, vert_tris, *S[:10], *S[11:19])
+                   edge_key, vert_key, vert_tri_start, vert_tris, *S[:18])
     return S
 
 
@@ -74,7 +74,7 @@ def _listed_and_full(seed, steps):
     S = sim._tuples()[4]
     listed = _wall_call(sim, copy.deepcopy(S))
     full = list(copy.deepcopy(S))
-    full[16][:] = -1                                  # wc_n: test every wall in full
+    full[15][:] = -1                                  # wc_n: test every wall in full
     return sim, listed, _wall_call(sim, full)
 
 
@@ -121,7 +121,7 @@ def test_a_wall_set_moving_during_the_run_keeps_complete_lists(seed):
     S = sim._tuples()[4]
     listed = _wall_call(sim, copy.deepcopy(S))
     full = list(copy.deepcopy(S))
-    full[16][:] = -1
+    full[15][:] = -1
     full = _wall_call(sim, full)
     for a, b in zip(listed[:11], full[:11]):
         np.testing.assert_array_equal(a, b)
