@@ -58,9 +58,14 @@ def pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, 
         rx = elem_pos[i, 0] - elem_pos[j, 0]
         ry = elem_pos[i, 1] - elem_pos[j, 1]
         rz = elem_pos[i, 2] - elem_pos[j, 2]
-        d = math.sqrt(rx * rx + ry * ry + rz * rz)
-        delta = elem_radius[i] + elem_radius[j] - d
-        if delta <= 0.0 or d == 0.0:
+        rr = rx * rx + ry * ry + rz * rz
+        reach = elem_radius[i] + elem_radius[j]
+        # Clearly apart (by 5e-13 of the reach): the exact test below would say so too; this
+        # one needs no square root, so the (unpredictable) branch resolves sooner.
+        apart = rr > reach * reach * (1.0 + 1e-12)
+        d = 0.0 if apart else math.sqrt(rr)
+        delta = reach - d
+        if apart or delta <= 0.0 or d == 0.0:
             hist[p, 3] = 0.0
             for c in range(3):
                 hist[p, c] = 0.0
