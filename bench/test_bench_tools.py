@@ -263,3 +263,22 @@ def test_perf_kernels_maps_every_function_of_the_step_loop_to_an_address(tmp_pat
     assert out.returncode == 0, out.stderr[-2000:]
     n_rows, n_pair = map(int, out.stdout.split())
     assert n_rows > 5 and n_pair >= 1
+
+
+def test_ccd_piles_study_with_the_committed_piles_only_gives_table8():
+    """bench/ccd_piles_study.py rebuilt from the committed 3 piles per run fits the model that
+    Table 8 reports (pile angles are stored to 4 decimals, hence the tolerance)."""
+    import pandas as pd
+
+    import ccd_piles_study as cps
+    from beetdem.reference import reference_dir
+
+    t7 = pd.read_csv(reference_dir("regenerated") / "table7.csv")
+    t8 = pd.read_csv(reference_dir("regenerated") / "table8.csv").set_index("source")
+    t = cps.study_table(t7, cps.committed_piles(t7), 31.41)
+    assert np.allclose(t.simulated_angle_deg, t7.simulated_angle_deg, atol=1e-4)
+    an = cps.anova_both(t)
+    y = an[an.model == "Y_pct"].set_index("source")
+    for src in ("Model", "Residual", "Lack of fit", "Pure error"):
+        assert y.loc[src, "sum_of_squares"] == pytest.approx(t8.loc[src, "sum_of_squares"], rel=1e-3)
+    assert y.loc["Model", "p_value"] == pytest.approx(t8.loc["Model", "p_value"], abs=1e-3)
