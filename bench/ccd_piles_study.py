@@ -11,7 +11,7 @@ neutral; ``--check`` re-simulates pile 0 of the first centre run to confirm it) 
 fits the same quadratic models (Y and the angle) to the run means and writes, to
 ``reference/regenerated``:
 
-* ``OUT.csv`` — the 23 runs with all their pile angles, the mean and Y;
+* ``OUT.csv`` — the 23 runs with all their piles' seeds and angles, the mean and Y;
 * ``OUT_anova.csv`` — the type III ANOVA of both models (Design-Expert layout, as Table 8);
 * ``OUT.meta.json`` — command, git state, code version, beet–steel values, times.
 
@@ -57,6 +57,7 @@ def study_table(table7: pd.DataFrame, piles: list[list[float]], measured: float)
     """Runs with their piles, the mean angle over them and Y (Eq. 5)."""
     t = table7[["no", *(f"{c}_coded" for c in CODED), *FACTORS, "seed"]].copy()
     t["piles"] = [len(p) for p in piles]
+    t["seeds"] = [";".join(str(sd) for sd in pile_seeds(int(s0), len(p))) for s0, p in zip(t.seed, piles)]
     t["pile_angles_deg"] = [";".join(f"{a:.4f}" for a in p) for p in piles]
     t["pile_sd_deg"] = [float(np.std(p, ddof=1)) for p in piles]
     t["simulated_angle_deg"] = [float(np.mean(p)) for p in piles]
