@@ -80,7 +80,9 @@ def fidelity_text(fidelity: str) -> str:
     p = repose_params(fidelity)
     return (f"{fidelity}: {p.n_beets} beets per pile in a {p.cylinder_radius:.2f} m cylinder, lifted at "
             f"{p.lift_speed * 1e3:g} mm/s; {PILES_PER_POINT[fidelity]} pile(s) per run of Tables 5 and 7; "
-            f"{VERIFY_RUNS[fidelity]} verification runs")
+            f"{VERIFY_RUNS[fidelity]} verification runs"
+            + ("; a quick pile reads lower than a full one (−2.4° ± 1.0° at beetdem's CCD centre, "
+               "NOTES.md 'Lift study refreshed'): a preview, not full results" if fidelity == "quick" else ""))
 
 
 def measured_angles() -> tuple[float, float]:

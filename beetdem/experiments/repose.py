@@ -56,14 +56,17 @@ CYLINDER_WALLS = ("analytic", "mesh")
 class ReposeParams:
     """Inputs of one cylinder-lifting run (SI units).
 
-    Defaults are the full fidelity (issue 6: at most 2 min of one core; 48–51 s
+    Defaults are the full fidelity (issue 6: at most 2 min of one core; 22–30 s
     of CPU measured); :func:`repose_params` gives the quick one.  The paper does
     not state its cylinder, number of beets or lift speed; these are beetdem's
     choices by the insensitivity study (reference/paper/NOTES.md, "Beet–beet
-    experiments"; ``reference/regenerated/repose_study_lift.csv``): halving
-    0.05 m/s changed the 5-seed mean by −0.40° (2·SE = 1.96°), 400 instead of
-    250 beets by +1.69° (2·SE 3.62°), a 0.55 m instead of 0.45 m radius by −1.31°
-    (2·SE 1.56°) — no difference detectable at those resolutions, 0.5° not resolved.
+    experiments"), repeated with 25 seeds per point at beetdem's CCD centre
+    (``reference/regenerated/repose_study_lift_s9.csv``, "Lift study refreshed"):
+    halving 0.05 m/s changed the mean by +1.60° (2·SE_Δ 1.93°), a 0.55 m instead
+    of 0.45 m radius by −0.03° (1.78°) — no difference detectable, 0.5° not
+    resolved — but 400 instead of 250 beets by **+2.48°** (1.73°): the angle still
+    grows with the number of beets, so 250 is a choice of cost, not a converged
+    pile size (a 400-beet run costs about twice as much).
     """
 
     beet_beet: Interaction = BEET_BEET
@@ -108,10 +111,13 @@ QUICK = dict(n_beets=200, cylinder_radius=0.40)
 of 0.45 m inner radius, both at least 5 beet diameters across so that
 high-friction beets do not arch in it); same lift speed, rest threshold, time
 step and measurement.  About 0.75 of the cost of a full run (38 s of CPU against
-50 s).  Chosen by the insensitivity study (NOTES.md, "Beet–beet experiments"): 200
-beets gave 30.35 ± 1.05° against full's 31.67 ± 0.52° (Δ −1.32°, 2·SE_Δ 2.33°:
-insensitive by the declared rule, 0.5° not resolved); the earlier 150 beets gave
-26.63 ± 1.42° (Δ −5.04°, 2·SE_Δ 3.03°: biased low)."""
+50 s).  Chosen by the first insensitivity study (NOTES.md, "Beet–beet experiments"):
+200 beets gave 30.35 ± 1.05° against full's 31.67 ± 0.52° (5 seeds; Δ −1.32°, 2·SE_Δ
+2.33°: insensitive by the declared rule); the earlier 150 beets gave 26.63 ± 1.42°
+(biased low).  The 25-seed repeat at beetdem's CCD centre ("Lift study refreshed")
+found quick **biased low**: 30.95 ± 0.68° against 33.38 ± 0.72° (Δ −2.43°, 2·SE_Δ
+1.99°), the same pile-size effect as 250 → 400 beets; quick results are a cheaper
+preview, not full results (18.5 against 25.1 s of CPU per run)."""
 
 
 def repose_params(fidelity: str = "full", **overrides) -> ReposeParams:
