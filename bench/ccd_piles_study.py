@@ -13,7 +13,8 @@ fits the same quadratic models (Y and the angle) to the run means and writes, to
 
 * ``OUT.csv`` — the 23 runs with all their piles' seeds and angles, the mean and Y;
 * ``OUT_anova.csv`` — the type III ANOVA of both models (Design-Expert layout, as Table 8);
-* ``OUT.meta.json`` — command, git state, code version, beet–steel values, times.
+* ``OUT.meta.json`` — command, git state, code version, beet–steel values, times (and a
+  short ``OUT_anova.meta.json`` pointing to it).
 
 Runs go through :func:`beetdem.calibrate.runner.run_many` with a resumable store in
 ``runs/ccd_piles/<code_version>/``.  Nothing here changes the committed tables or the defaults.
@@ -125,7 +126,7 @@ def main(argv=None) -> int:
     an.to_csv(OUTDIR / f"{a.out}_anova.csv", index=False, float_format="%.6g")
     meta = {"file": f"{a.out}.csv", "anova_file": f"{a.out}_anova.csv",
             "command": "python3 bench/ccd_piles_study.py " + " ".join(argv if argv is not None else sys.argv[1:]),
-            "generator": "bench/ccd_piles_study.py", "piles_per_run": a.piles,
+            "generator": "bench/ccd_piles_study.py", "fidelity": "full", "piles_per_run": a.piles,
             "committed_piles_per_run": n_old, "new_piles": len(where),
             "date_utc": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
             "git": _git_state(), "code_version": cv, "python": sys.version.split()[0],
@@ -133,6 +134,9 @@ def main(argv=None) -> int:
             "wall_seconds": round(time.perf_counter() - t0, 1),
             "load_average_before": load0, "load_average_after": list(os.getloadavg())}
     (OUTDIR / f"{a.out}.meta.json").write_text(json.dumps(meta, indent=1, default=str) + "\n")
+    (OUTDIR / f"{a.out}_anova.meta.json").write_text(json.dumps(
+        {"file": f"{a.out}_anova.csv", "fidelity": "full", "generator": "bench/ccd_piles_study.py",
+         "see": f"{a.out}.meta.json"}, indent=1) + "\n")
     for model in ("Y_pct", "angle_deg"):
         m = an[an.model == model].set_index("source")
         print(f"{model}: model p = {m.loc['Model', 'p_value']:.4g}, lack of fit p = "
