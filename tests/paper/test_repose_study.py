@@ -79,6 +79,18 @@ def test_full_fidelity_number_of_beets_is_insensitive_at_that_speed(study):
     assert insensitive(_full_default_point(study), _point(more, **FULL))
 
 
+@pytest.mark.xfail(strict=True, reason=(
+    "finding (NOTES.md, '600 beets — results'): 600 beets read 37.36 ± 0.50° against 400 beets' "
+    "35.86 ± 0.48°, +1.51° > 2·SE_Δ = 1.38°: the angle keeps rising with the pile, no converged "
+    "number of beets is known"))
+def test_400_beets_are_insensitive_to_600(study):
+    v = repose_params("full").lift_speed * 1e3
+    n400 = study[(study.study == "n-beets") & (study.lift_speed_mm_s == v)]
+    n600 = study[(study.study == "n-beets-600") & (study.lift_speed_mm_s == v)]
+    assert set(n400.n_beets) == {400} and set(n600.n_beets) == {600}
+    assert insensitive(_point(n400, **FULL), _point(n600, **FULL))
+
+
 def test_full_fidelity_cylinder_radius_is_insensitive_at_that_speed(study):
     full = repose_params("full")
     wider = study[(study.study == "radius") & (study.lift_speed_mm_s == full.lift_speed * 1e3)]
