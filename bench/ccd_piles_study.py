@@ -37,8 +37,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
-from beetdem.calibrate.beet_beet import (CODED, anova_table, code_version, measured_angles,  # noqa: E402
-                                         pile_seeds, repose_run)
+from beetdem.calibrate.beet_beet import (CODED, FACTORS, anova_table, code_version,  # noqa: E402
+                                         measured_angles, pile_seeds, repose_run)
 from beetdem.calibrate.runner import run_many  # noqa: E402
 from beetdem.experiments.repose import repose_params, with_beet_beet  # noqa: E402
 from beetdem.stats import fit_quadratic_surface, relative_error_pct  # noqa: E402
@@ -46,7 +46,6 @@ from repose_study import _beet_steel, _git_state  # noqa: E402
 
 OUTDIR = ROOT / "reference" / "regenerated"
 STORE = ROOT / "runs" / "ccd_piles"
-FACTORS = ("restitution", "static_friction", "rolling_friction")
 
 
 def committed_piles(table7: pd.DataFrame) -> list[list[float]]:
