@@ -64,18 +64,16 @@ def common_meta(stage: str, settings: dict) -> dict:
 
 def beet_steel_code_version() -> str:
     """Short SHA-256 of the sources the beet-steel runs depend on (engine, materials,
-    bodies, the drop/slide/roll experiments): the beet-steel store's folder name (the
+    bodies, the drop/slide/roll experiments), as code (beetdem.calibrate.source_version:
+    comments and docstrings do not count): the beet-steel store's folder name (the
     template files are keyed by beetdem.calibrate.beet_steel.geometry_key below it)."""
     pkg = ROOT / "beetdem"
     files = sorted([*pkg.glob("engine/*.py"), pkg / "materials.py", pkg / "bodies.py",
                     *(pkg / "experiments" / f for f in ("common.py", "drop.py", "slide.py", "roll.py",
                                                         "phases.py"))])
-    h = hashlib.sha256()
-    for f in files:
-        if f.is_file():
-            h.update(f.name.encode())
-            h.update(f.read_bytes())
-    return h.hexdigest()[:12]
+    from beetdem.calibrate.source_version import source_version
+
+    return source_version([f for f in files if f.is_file()])
 
 
 def stage_beet_steel(args, outdir: Path) -> list[Path]:

@@ -45,6 +45,7 @@ from scipy import optimize
 
 import beetdem
 from beetdem.calibrate.runner import run_many
+from beetdem.calibrate.source_version import update_with_sources
 from beetdem.experiments.repose import ReposeParams, repose_params, run_repose, with_beet_beet
 from beetdem.experiments.unloading import UnloadingParams, run_unloading, unloading_params
 from beetdem.geometry import representative_beet_template
@@ -92,17 +93,17 @@ def measured_angles() -> tuple[float, float]:
 
 
 def code_version() -> str:
-    """Short SHA-256 of the sources a run depends on and of the beet template's numbers
-    (the store's folder name: a code or geometry change never reuses stale runs)."""
+    """Short SHA-256 of the sources a run depends on, as code
+    (:mod:`beetdem.calibrate.source_version`: comments and docstrings do not count), and of the
+    beet template's numbers (the store's folder name: a code or geometry change never reuses
+    stale runs)."""
     root = Path(beetdem.__file__).resolve().parent
     files = sorted([*root.glob("engine/*.py"), root / "materials.py", root / "bodies.py"])
     files += [root / "experiments" / f for f in ("repose.py", "unloading.py", "packing.py", "phases.py")]
     files += [root / "measure" / f for f in ("repose.py", "silhouette.py", "profile.py")]
     files += [root / "geometry" / "clearance.py"]
     h = hashlib.sha256()
-    for f in files:
-        h.update(f.name.encode())
-        h.update(f.read_bytes())
+    update_with_sources(h, files)
     t = representative_beet_template()  # the numbers a run uses, not the sidecar's metadata
     for a in (t.offsets, t.radii, np.array([t.mass]), t.inertia):
         h.update(np.ascontiguousarray(a, dtype=np.float64).tobytes())
