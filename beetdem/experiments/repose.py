@@ -111,8 +111,8 @@ QUICK = dict(n_beets=200, cylinder_radius=0.40)
 of 0.45 m inner radius, both at least 5 beet diameters across so that
 high-friction beets do not arch in it); same lift speed, rest threshold, time
 step and measurement.  About 0.75 of the cost of a full run (18.5 s of CPU against
-25.1 s per run in the 25-seed study).  Chosen by the first insensitivity study (NOTES.md, "Beet–beet experiments"):
-200 beets gave 30.35 ± 1.05° against full's 31.67 ± 0.52° (5 seeds; Δ −1.32°, 2·SE_Δ
+25.1 s per run in the 25-seed study).  Chosen by the first insensitivity study
+(NOTES.md, "Beet–beet experiments"): 200 beets gave 30.35 ± 1.05° against full's 31.67 ± 0.52° (5 seeds; Δ −1.32°, 2·SE_Δ
 2.33°: insensitive by the declared rule); the earlier 150 beets gave 26.63 ± 1.42°
 (biased low).  The 25-seed repeat at beetdem's CCD centre ("Lift study refreshed")
 found quick **biased low**: 30.95 ± 0.68° against 33.38 ± 0.72° (Δ −2.43°, 2·SE_Δ
