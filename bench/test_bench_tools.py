@@ -282,3 +282,30 @@ def test_ccd_piles_study_with_the_committed_piles_only_gives_table8():
     for src in ("Model", "Residual", "Lack of fit", "Pure error"):
         assert y.loc[src, "sum_of_squares"] == pytest.approx(t8.loc[src, "sum_of_squares"], rel=1e-3)
     assert y.loc["Model", "p_value"] == pytest.approx(t8.loc["Model", "p_value"], abs=1e-3)
+
+
+def test_pile_profile_ring_profile_is_the_highest_point_per_ring():
+    """bench/pile_profile_study.py: two spheres 0.02 and 0.12 m from the axis land in rings
+    0 and 2 of 50 mm; an empty ring is NaN."""
+    import pile_profile_study as pps
+
+    c = np.array([[0.02, 0.0, 0.10], [0.0, 0.12, 0.30], [0.0, -0.01, 0.05]])
+    r = np.array([0.05, 0.04, 0.05])
+    prof = pps.ring_profile(c, r, width=0.05, r_max=0.2)
+    assert prof[0] == pytest.approx(0.15) and prof[2] == pytest.approx(0.34)
+    assert np.isnan(prof[1]) and np.isnan(prof[3])
+
+
+def test_pile_profile_windows_in_length_and_in_fractions_agree_on_a_cone():
+    """On a cone of spheres, the window in beet diameters and the 15-85 % window read the same
+    flank (within the cone's roughness); a window longer than the pile is not read (NaN)."""
+    import pile_profile_study as pps
+    from beetdem.measure.synthetic import cone_of_spheres
+
+    c, r = cone_of_spheres(np.radians(32.0), 0.6, 0.02, 0.04, candidates=30000, seed=1)
+    frac = pps._window_angles(c, r, lambda h, s: 0.15, lambda h, s: 0.85, azimuths=2)
+    absolute = pps._window_angles(c, r, lambda h, s: 0.10 / s.pixel / h,
+                                  lambda h, s: 1.0 - 0.08 / s.pixel / h, azimuths=2)
+    assert abs(np.mean(frac) - np.mean(absolute)) < 1.5
+    none = pps._window_angles(c, r, lambda h, s: 0.9, lambda h, s: 0.5, azimuths=1)
+    assert np.isnan(none).all()
