@@ -46,7 +46,8 @@ from scipy import optimize
 import beetdem
 from beetdem.calibrate.runner import run_many
 from beetdem.calibrate.source_version import update_with_sources
-from beetdem.experiments.repose import ReposeParams, repose_params, run_repose, with_beet_beet
+from beetdem.experiments.repose import (ReposeParams, flank_window, repose_params, run_repose,
+                                        with_beet_beet)
 from beetdem.experiments.unloading import UnloadingParams, run_unloading, unloading_params
 from beetdem.geometry import representative_beet_template
 from beetdem.materials import BEET_STEEL, Interaction
@@ -134,6 +135,10 @@ class PileRun(AngleRun):
 
     elements: tuple = ()
     azimuths: int = 8
+    toe_height: float = 0.0
+    """[m] the stable region's lowest level above the floor the run measured with."""
+    apex_depth: float = 0.0
+    """[m] the stable region's depth below the apex the run measured with."""
 
     def spheres(self) -> tuple[np.ndarray, np.ndarray]:
         """(centres (n, 3) [m], radii (n,) [m]) of the final element spheres."""
@@ -200,8 +205,10 @@ def repose_pile_run(params: ReposeParams) -> PileRun:
     res = run_repose(params)
     a = _angle_run(res)
     spheres = np.column_stack([res.element_positions, res.element_radii]).ravel()
+    toe, apex = flank_window(params)
     return PileRun(a.angle_deg, a.std_deg, a.flank_angles_deg, a.wall_seconds, a.phases,
-                   a.retained_beets, tuple(float(v) for v in spheres), int(params.azimuths))
+                   a.retained_beets, tuple(float(v) for v in spheres), int(params.azimuths),
+                   float(toe), float(apex))
 
 
 def unloading_run(params: UnloadingParams) -> AngleRun:

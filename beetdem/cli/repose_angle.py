@@ -30,16 +30,28 @@ def register(subparsers) -> None:
                    default=(100 * DEFAULT_LOW_FRACTION, 100 * DEFAULT_HIGH_FRACTION),
                    help="stable inclined region between these percentages of the pile's height "
                         "(default: %(default)s)")
+    p.add_argument("--root-px", type=float, metavar="D",
+                   help="a root's diameter in pixels: the region then also starts 1.5 D above the "
+                        "floor (above an apron of rolled-out roots) and ends 1 D below the apex, "
+                        "as for simulated piles (default: percentages only)")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
+    from beetdem.cli import UserError
+    from beetdem.experiments.common import APEX_DIAMETERS, TOE_DIAMETERS
+
     low, high = (v / 100.0 for v in args.window_pct)
+    if args.root_px is not None and not args.root_px > 0:
+        raise UserError(f"--root-px must be > 0, got {args.root_px!r}")
+    root = args.root_px or 0.0
     result = angle_of_repose_from_image(args.photo, polarity=args.polarity,
-                                        low_fraction=low, high_fraction=high)
+                                        low_fraction=low, high_fraction=high,
+                                        toe_height=TOE_DIAMETERS * root,
+                                        apex_depth=APEX_DIAMETERS * root)
+    low, high = result.measurement.low_fraction, result.measurement.high_fraction
     seg = result.segmentation
     if args.plot is not None:
-        from beetdem.cli import UserError
         from beetdem.measure.plot import plot_measurement
 
         try:

@@ -95,12 +95,12 @@ def write_report(outdir: Path, fidelity: str, tolerances=None) -> str:
 
 def verification_pile(outdir: Path, fidelity: str, beet_steel):
     """Re-simulate the first Eq. 10 verification run of ``outdir/beet_beet_optimum.csv``
-    (same parameters and seed as the stored run) and return (centres, radii, number of
-    views, text); the stored angle is quoted beside the re-simulated one (they differ
-    when the code changed since the table was written)."""
+    (same parameters and seed as the stored run) and return (centres, radii, (number of
+    views, toe height, apex depth), text); the stored angle is quoted beside the
+    re-simulated one (they differ when the code changed since the table was written)."""
     import pandas as pd
 
-    from beetdem.experiments.repose import repose_params, run_repose, with_beet_beet
+    from beetdem.experiments.repose import flank_window, repose_params, run_repose, with_beet_beet
 
     opt = pd.read_csv(outdir / "beet_beet_optimum.csv")
     row = opt[opt["set"] == "eq10_optimum"].iloc[0]
@@ -110,18 +110,19 @@ def verification_pile(outdir: Path, fidelity: str, beet_steel):
     text = (f"pile figure: Eq. 10 verification run 1 (seed {int(row.seed)}) re-simulated in "
             f"{res.wall_seconds:.0f} s: {res.angle_deg:.2f} deg (stored {float(row.simulated_angle_deg):.2f} deg)"
             + (f"; {res.retained_beets} beets held in the cylinder are drawn too" if res.retained_beets else ""))
-    return res.element_positions, res.element_radii, params.azimuths, text
+    return (res.element_positions, res.element_radii, (params.azimuths, *flank_window(params)),
+            text)
 
 
 def stored_pile(pile_run, seed: int):
-    """(centres, radii, number of views, text) of a stored verification run
-    (:class:`beetdem.calibrate.beet_beet.PileRun`)."""
+    """(centres, radii, (number of views, toe height, apex depth), text) of a stored
+    verification run (:class:`beetdem.calibrate.beet_beet.PileRun`)."""
     centres, radii = pile_run.spheres()
     text = (f"pile figure: Eq. 10 verification run 1 (seed {seed}) from the run store: "
             f"{pile_run.angle_deg:.2f} deg"
             + (f"; {pile_run.retained_beets} beets held in the cylinder are drawn too"
                if pile_run.retained_beets else ""))
-    return centres, radii, pile_run.azimuths, text
+    return centres, radii, (pile_run.azimuths, pile_run.toe_height, pile_run.apex_depth), text
 
 
 def write_figures(outdir: Path, fidelity: str, beet_steel, plot, pile_run=None) -> list[Path]:
@@ -147,11 +148,11 @@ def write_figures(outdir: Path, fidelity: str, beet_steel, plot, pile_run=None) 
         seed = int(opt[opt["set"] == "eq10_optimum"].iloc[0].seed)
         centres, radii, views, text = stored_pile(pile_run, seed)
         print(text, file=sys.stderr)
-        pile = (centres, radii, views)
+        pile = (centres, radii, *views)
     elif (outdir / "beet_beet_optimum.csv").is_file():
         centres, radii, views, text = verification_pile(outdir, fidelity, beet_steel)
         print(text, file=sys.stderr)
-        pile = (centres, radii, views)
+        pile = (centres, radii, *views)
     written, skipped = draw(outdir, outdir / "figures", pile=pile)
     for line in skipped:
         print(line, file=sys.stderr)

@@ -16,8 +16,32 @@ import numpy as np
 __all__ = [
     "Phase", "PhaseRecord", "run_phases", "perturbed_orientation", "quat_multiply",
     "quat_from_axis_angle", "rotate", "lowest_point_offset", "lowest_point_height",
-    "body_wall_overlap", "kinetic_energy_below", "summarise", "Summary",
+    "body_wall_overlap", "kinetic_energy_below", "summarise", "Summary", "root_diameter",
+    "stable_flank_lengths", "TOE_DIAMETERS", "APEX_DIAMETERS",
 ]
+
+TOE_DIAMETERS = 1.5
+"""Lowest level of a pile's stable inclined region, in root diameters above the floor: above
+the one-root-high apron of rolled-out roots (reference/paper/NOTES.md, "Why the angle grows
+with the pile"; :func:`beetdem.measure.profile.stable_window`)."""
+APEX_DIAMETERS = 1.0
+"""Top root diameter of a pile: its rounded apex, left out of the stable inclined region."""
+
+
+def root_diameter(template, density: float) -> float:
+    """Equivalent-volume diameter of a root [m]: (6 m / (π ρ))^(1/3), m [kg] the template's
+    mass and ρ [kg/m³] its density."""
+    if not (template.mass > 0 and density > 0):
+        raise ValueError(f"need a positive mass and density; got {template.mass!r}, {density!r}")
+    return float((6.0 * template.mass / (math.pi * density)) ** (1.0 / 3.0))
+
+
+def stable_flank_lengths(template, density: float, toe_diameters: float,
+                         apex_diameters: float) -> tuple[float, float]:
+    """(toe height, apex depth) [m] of the stable inclined region of a pile of these roots:
+    ``toe_diameters`` and ``apex_diameters`` root diameters (:func:`root_diameter`)."""
+    d = root_diameter(template, density)
+    return toe_diameters * d, apex_diameters * d
 
 
 # ---- orientations --------------------------------------------------------------------------

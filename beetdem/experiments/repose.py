@@ -39,10 +39,11 @@ import numpy as np
 from beetdem.engine.scene import Scene
 from beetdem.engine.simulation import Simulation
 from beetdem.engine.walls import CylinderWall, MeshWall, PlaneWall
+from beetdem.experiments.common import APEX_DIAMETERS, TOE_DIAMETERS, stable_flank_lengths
 from beetdem.experiments.packing import fill_cylinder
 from beetdem.experiments.phases import Phase, PhaseRecord, run_phase
 from beetdem.geometry import representative_beet_template
-from beetdem.materials import BEET_BEET, BEET_STEEL, Interaction
+from beetdem.materials import BEET, BEET_BEET, BEET_STEEL, Interaction
 from beetdem.measure import angle_of_repose_from_spheres
 
 FIDELITIES = ("quick", "full")
@@ -84,6 +85,8 @@ class ReposeParams:
     cylinder_wall: str = "analytic"      # CYLINDER_WALLS
     cylinder_segments: int = 12          # sides of the prism (cylinder_wall="mesh" only)
     azimuths: int = 8
+    toe_diameters: float = TOE_DIAMETERS    # stable flank from this many root diameters up ...
+    apex_diameters: float = APEX_DIAMETERS  # ... to this many below the apex (common.py)
     dt_fraction: float = 0.2             # of the Rayleigh time of the smallest element sphere
     fidelity: str = "full"
 
@@ -93,6 +96,9 @@ class ReposeParams:
         for name in ("cylinder_radius", "lift_speed", "lift_clearance", "ke_per_beet"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)!r}")
+        for name in ("toe_diameters", "apex_diameters"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
         if self.fidelity not in FIDELITIES:
             raise ValueError(f"fidelity must be one of {FIDELITIES}, got {self.fidelity!r}")
         if self.cylinder_wall not in CYLINDER_WALLS:
@@ -286,7 +292,9 @@ def run_repose(params: ReposeParams, progress: bool = False) -> ReposeResult:
     edge = min(edge, params.lift_speed * lift_duration)
     held = retained_bodies(sim, edge, params.cylinder_radius)
     free = ~np.isin(sim.elem_body, np.flatnonzero(held))
-    angle = angle_of_repose_from_spheres(centres[free], radii[free], floor_z=0.0, azimuths=params.azimuths)
+    toe, apex = flank_window(params)
+    angle = angle_of_repose_from_spheres(centres[free], radii[free], floor_z=0.0,
+                                         azimuths=params.azimuths, toe_height=toe, apex_depth=apex)
     return ReposeResult(angle_deg=angle.mean_deg, std_deg=angle.std_deg,
                         flank_angles_deg=tuple(float(a) for a in angle.flank_angles_deg),
                         phases=tuple(records), n_beets=params.n_beets,
@@ -294,6 +302,15 @@ def run_repose(params: ReposeParams, progress: bool = False) -> ReposeResult:
                         element_positions=centres, element_radii=radii,
                         retained_beets=int(held.sum()),
                         min_stability_ratio=float(sim.min_stability_ratio))
+
+
+def flank_window(params) -> tuple[float, float]:
+    """(toe height, apex depth) [m] of the stable inclined region a pile of ``params``
+    (:class:`ReposeParams` or :class:`~beetdem.experiments.unloading.UnloadingParams`) is
+    measured in: ``toe_diameters`` and ``apex_diameters`` diameters of the representative
+    beet (:func:`beetdem.experiments.common.stable_flank_lengths`)."""
+    return stable_flank_lengths(representative_beet_template(), BEET.density,
+                                params.toe_diameters, params.apex_diameters)
 
 
 def retained_bodies(sim: Simulation, lower_edge: float, radius: float) -> np.ndarray:

@@ -47,8 +47,9 @@ from beetdem.engine.simulation import Simulation
 from beetdem.engine.walls import Motion, PlaneWall, rectangle
 from beetdem.experiments.packing import fill_cylinder
 from beetdem.experiments.phases import Phase, run_phase
-from beetdem.experiments.repose import CYLINDER_WALLS, ReposeResult, cylinder_wall
+from beetdem.experiments.repose import CYLINDER_WALLS, ReposeResult, cylinder_wall, flank_window
 from beetdem.geometry import representative_beet_template
+from beetdem.experiments.common import APEX_DIAMETERS, TOE_DIAMETERS
 from beetdem.materials import BEET_BEET, BEET_STEEL, Interaction
 from beetdem.measure import angle_of_repose_from_spheres
 
@@ -86,6 +87,8 @@ class UnloadingParams:
     cylinder_wall: str = "analytic"      # repose.CYLINDER_WALLS
     cylinder_segments: int = 12          # cylinder_wall="mesh" only
     azimuths: int = 8
+    toe_diameters: float = TOE_DIAMETERS    # stable flank from this many root diameters up ...
+    apex_diameters: float = APEX_DIAMETERS  # ... to this many below the apex (common.py)
     dt_fraction: float = 0.2
     fidelity: str = "full"
 
@@ -95,6 +98,9 @@ class UnloadingParams:
         for name in ("container_radius", "release_height", "door_speed", "ke_per_beet"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)!r}")
+        for name in ("toe_diameters", "apex_diameters"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
         if self.fidelity not in FIDELITIES:
             raise ValueError(f"fidelity must be one of {FIDELITIES}, got {self.fidelity!r}")
         if self.floor not in FLOORS:
@@ -108,11 +114,14 @@ SMALL_DESIGN = dict(n_beets=250, container_radius=0.45, release_height=0.80, flo
 0.45 m container, 0.8 m above steel.  By the declared rule it forms no pile (2.9 beet
 diameters high, 22 % lone beets; NOTES.md, unloading study); kept for comparison:
 ``unloading_params("full", **SMALL_DESIGN)``."""
-QUICK = dict(n_beets=150, container_radius=0.40)
+QUICK = dict(n_beets=150, container_radius=0.40, toe_diameters=0.0, apex_diameters=0.0)
 """Quick fidelity: 150 beets in a 0.40 m container (the quick cylinder-lifting
 test's before it became 200 beets).  Not part of the third unloading study and not
 changed by it; it was never checked against the pile rule (the 250-beet design failed
-it), so a quick unloading angle is a smoke test only."""
+it), so a quick unloading angle is a smoke test only.  Its heap is about 2.5 root
+diameters high, too low for the stable region in root diameters (1.5 d above the floor
+to 1 d below the apex), so it is read with the 15–85 % window alone — mound and apron
+together, not comparable with the full unloading angle."""
 
 
 def unloading_params(fidelity: str = "full", **overrides) -> UnloadingParams:
@@ -173,7 +182,9 @@ def run_unloading(params: UnloadingParams, progress: bool = False) -> ReposeResu
     held = (body_low > params.release_height - 1e-3) & (np.hypot(sim.pos[:, 0], sim.pos[:, 1])
                                                         < params.container_radius)
     free = ~held[sim.elem_body]
-    angle = angle_of_repose_from_spheres(centres[free], radii[free], floor_z=0.0, azimuths=params.azimuths)
+    toe, apex = flank_window(params)
+    angle = angle_of_repose_from_spheres(centres[free], radii[free], floor_z=0.0,
+                                         azimuths=params.azimuths, toe_height=toe, apex_depth=apex)
     return ReposeResult(angle_deg=angle.mean_deg, std_deg=angle.std_deg,
                         flank_angles_deg=tuple(float(a) for a in angle.flank_angles_deg),
                         phases=tuple(records), n_beets=params.n_beets,

@@ -272,6 +272,8 @@ def measure_profile(
     high_fraction: float = DEFAULT_HIGH_FRACTION,
     min_points: int = DEFAULT_MIN_POINTS,
     floor_tolerance: int | None = None,
+    toe_height: float = 0.0,
+    apex_depth: float = 0.0,
 ) -> ProfileMeasurement:
     """Left and right angles of repose of the pile in a binary side view.
 
@@ -283,14 +285,51 @@ def measure_profile(
         fractions of the apex height (see the module docstring for the rule).
     min_points : fewest boundary points per flank.
     floor_tolerance : see :func:`main_pile`.
+    toe_height, apex_depth : lengths in pixels (0 = none, the default): the region
+        also starts at least ``toe_height`` above the floor and ends at least
+        ``apex_depth`` below the apex — :func:`stable_window`.
+
+    The returned ``low_fraction``/``high_fraction`` are the fractions actually used.
     """
     main_mask, floor_line = main_pile(mask, floor_line, floor_tolerance)
     boundary = upper_boundary(main_mask, floor_line)
+    apex = float(boundary.heights.max())
+    low, high = stable_window(apex, low_fraction, high_fraction, toe_height, apex_depth, " px")
     fits = []
     for side in ("left", "right"):
-        u, y = flank_points(boundary, low_fraction, high_fraction, side, main_mask.shape[1])
+        u, y = flank_points(boundary, low, high, side, main_mask.shape[1])
         fits.append(fit_flank(u, y, side, min_points))
-    return ProfileMeasurement(boundary=boundary, main_mask=main_mask,
-                              apex_height=float(boundary.heights.max()), left=fits[0],
-                              right=fits[1], low_fraction=float(low_fraction),
-                              high_fraction=float(high_fraction))
+    return ProfileMeasurement(boundary=boundary, main_mask=main_mask, apex_height=apex,
+                              left=fits[0], right=fits[1], low_fraction=float(low),
+                              high_fraction=float(high))
+
+
+def stable_window(apex: float, low_fraction: float, high_fraction: float,
+                  toe_height: float = 0.0, apex_depth: float = 0.0,
+                  unit: str = "") -> tuple[float, float]:
+    """The stable inclined region as fractions of the apex height ``apex``:
+    ``max(low_fraction, toe_height / apex)`` to ``min(high_fraction, 1 − apex_depth / apex)``
+    (``apex``, ``toe_height``, ``apex_depth`` in the same length unit).
+
+    Why lengths as well as fractions: the roots that roll out of a small pile lie on the
+    floor around it as an *apron* one root high.  Every level below the apron's height is
+    first crossed at the apron's outer edge, far beyond the flank's toe, so a window that
+    reaches down into it flattens the fit; 15 % of the height reaches into a one-root apron
+    whenever the pile is less than about 7 roots high, so the fraction window alone made the
+    angle of beetdem's 250–600-beet piles grow with their size (reference/paper/NOTES.md,
+    "Why the angle grows with the pile").  A toe height of 1.5 root diameters keeps the
+    window above the apron; the top root diameter is the rounded apex.  Refused (ValueError)
+    when the pile is too low to leave a region (``unit`` names the length unit in the message).
+    """
+    if not (toe_height >= 0.0 and apex_depth >= 0.0):
+        raise ValueError(f"toe_height and apex_depth must be >= 0; got {toe_height!r}, {apex_depth!r}")
+    if apex <= 0.0:
+        raise ValueError("the pile has no height above the floor line")
+    low = max(float(low_fraction), toe_height / apex)
+    high = min(float(high_fraction), 1.0 - apex_depth / apex)
+    if not low < high:
+        raise ValueError(
+            f"the pile ({apex:.4g}{unit} high) is too low for its stable inclined region: "
+            f"{toe_height:.4g}{unit} above the floor to {apex_depth:.4g}{unit} below the apex "
+            "leaves nothing")
+    return low, high

@@ -32,6 +32,7 @@ class SpherePileAngle:
     views : per-view measurements (boundary, fits) in view order.
     silhouettes : the rendered views.
     pixel, floor_z, low_fraction, high_fraction : the settings used (m, m, -, -).
+    toe_height, apex_depth : the window's lengths used (m; 0 = fractions only).
     """
 
     mean: float
@@ -44,6 +45,8 @@ class SpherePileAngle:
     floor_z: float
     low_fraction: float
     high_fraction: float
+    toe_height: float = 0.0
+    apex_depth: float = 0.0
 
     @property
     def mean_deg(self) -> float:
@@ -96,6 +99,8 @@ def angle_of_repose_from_spheres(
     low_fraction: float = DEFAULT_LOW_FRACTION,
     high_fraction: float = DEFAULT_HIGH_FRACTION,
     min_points: int = DEFAULT_MIN_POINTS,
+    toe_height: float = 0.0,
+    apex_depth: float = 0.0,
 ) -> SpherePileAngle:
     """Angle of repose of a pile of spheres, as mean +- std over flanks of several views.
 
@@ -110,6 +115,11 @@ def angle_of_repose_from_spheres(
     low_fraction, high_fraction : the stable inclined region, as fractions of
         each view's apex height (rule: :mod:`beetdem.measure.profile`).
     min_points : fewest boundary points per flank.
+    toe_height, apex_depth : (m) the region also starts at least ``toe_height`` above
+        the floor and ends at least ``apex_depth`` below each view's apex
+        (:func:`beetdem.measure.profile.stable_window`; 0 = fractions only).  The
+        experiments pass 1.5 and 1 root diameters (a one-root apron of rolled-out
+        roots lies below the first, the rounded apex above the second).
 
     Returns
     -------
@@ -121,7 +131,8 @@ def angle_of_repose_from_spheres(
         sil = render_silhouette(centres, radii, float(phi), pixel=pixel, floor_z=floor_z)
         try:
             m = measure_profile(sil.mask, floor_line=sil.floor_line, low_fraction=low_fraction,
-                                high_fraction=high_fraction, min_points=min_points)
+                                high_fraction=high_fraction, min_points=min_points,
+                                toe_height=toe_height / pixel, apex_depth=apex_depth / pixel)
         except ValueError as exc:
             raise ValueError(f"view at azimuth {np.degrees(phi):.1f} deg: {exc}") from exc
         views.append(m)
@@ -133,6 +144,7 @@ def angle_of_repose_from_spheres(
         flank_angles=tuple(float(x) for x in a), azimuths=tuple(float(p) for p in phis),
         views=tuple(views), silhouettes=tuple(sils), pixel=float(pixel), floor_z=float(floor_z),
         low_fraction=float(low_fraction), high_fraction=float(high_fraction),
+        toe_height=float(toe_height), apex_depth=float(apex_depth),
     )
 
 
@@ -143,6 +155,8 @@ def angle_of_repose_from_image(
     low_fraction: float = DEFAULT_LOW_FRACTION,
     high_fraction: float = DEFAULT_HIGH_FRACTION,
     min_points: int = DEFAULT_MIN_POINTS,
+    toe_height: float = 0.0,
+    apex_depth: float = 0.0,
 ) -> ImagePileAngle:
     """Left and right angles of repose of the pile in one side view.
 
@@ -155,6 +169,7 @@ def angle_of_repose_from_image(
     floor_line : row coordinate (pixel edges) of the floor, overriding the
         detected one; ``None`` = detected (photographs) or the pile's lowest row.
     low_fraction, high_fraction, min_points : see :func:`angle_of_repose_from_spheres`.
+    toe_height, apex_depth : as there, in pixels (0 = fractions only).
 
     Square pixels are assumed; the angle needs no scale.
     """
@@ -167,5 +182,6 @@ def angle_of_repose_from_image(
     else:
         mask = np.asarray(image)
     m = measure_profile(mask, floor_line=floor_line, low_fraction=low_fraction,
-                        high_fraction=high_fraction, min_points=min_points)
+                        high_fraction=high_fraction, min_points=min_points,
+                        toe_height=toe_height, apex_depth=apex_depth)
     return ImagePileAngle(left=m.left, right=m.right, measurement=m, segmentation=segmentation)

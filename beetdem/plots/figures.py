@@ -30,8 +30,9 @@ def write_figures(folder, figures_dir, pile=None) -> tuple[list[Path], list[str]
     ----------
     folder : a regenerated folder (table2.csv … table7.csv, beet_steel_fits.csv).
     figures_dir : where the PNGs go (created).
-    pile : optional ``(centres (n, 3) m, radii (n,) m[, number of views])`` of a
-        settled pile (default 4 views over 180°).
+    pile : optional ``(centres (n, 3) m, radii (n,) m[, number of views[, toe height m,
+        apex depth m]]])`` of a settled pile (default 4 views over 180°, and the 15–85 %
+        window alone; :func:`beetdem.measure.angle_of_repose_from_spheres`).
 
     Returns
     -------
@@ -64,8 +65,10 @@ def write_figures(folder, figures_dir, pile=None) -> tuple[list[Path], list[str]
         skipped.append(f"Fig. 10 left out: {t6.name} or {t7.name} not in {folder}")
     if pile is not None:
         centres, radii, *views = pile
+        toe, apex = (views[1], views[2]) if len(views) >= 3 else (0.0, 0.0)
         path, _ = plot_pile_silhouettes(centres, radii, figures_dir / "pile_silhouettes.png",
-                                        azimuths=int(views[0]) if views else 4)
+                                        azimuths=int(views[0]) if views else 4,
+                                        toe_height=toe, apex_depth=apex)
         written.append(path)
     else:
         skipped.append("pile silhouettes left out: no pile's element positions given")

@@ -158,6 +158,7 @@ def test_a_pile_run_reports_how_close_it_came_to_the_stability_guard():
     from beetdem.engine.simulation import MIN_STABILITY_RATIO
     from beetdem.experiments.repose import run_repose
 
-    res = run_repose(repose_params("quick", n_beets=12, cylinder_radius=0.2))
+    res = run_repose(repose_params("quick", n_beets=12, cylinder_radius=0.2, toe_diameters=0.0,
+                                   apex_diameters=0.0))   # too low for the window in diameters
     assert MIN_STABILITY_RATIO <= res.min_stability_ratio < np.inf
     assert res.summary()["min_stability_ratio"] == res.min_stability_ratio

@@ -15,7 +15,9 @@ from beetdem.experiments.repose import repose_params, run_repose
 
 pytestmark = pytest.mark.paper
 
-SMALL = dict(n_beets=12, cylinder_radius=0.2)   # a one-second pile: the record, not the angle, is tested
+# a one-second pile: the record, not the angle, is tested; 12 beets are too low for the window in
+# root diameters, so the 15-85 % window alone reads it
+SMALL = dict(n_beets=12, cylinder_radius=0.2, toe_diameters=0.0, apex_diameters=0.0)
 
 
 def test_a_verification_run_keeps_its_pile_through_the_run_store(tmp_path):
