@@ -3,7 +3,12 @@ declared before it ran (issue 6 item 1; reference/paper/NOTES.md, "Studies with 
 analytic cylinder" for the rule, "Lift study refreshed at the current code" for the study
 these tests read: 25 seeds per point at beetdem's CCD centre, rows in
 reference/regenerated/repose_study_lift_s9.csv; the first, five-seed study stays in
-repose_study_lift.csv)."""
+repose_study_lift.csv).
+
+Both studies were measured with the 15–85 % window alone, before the window in root diameters
+(session 10; NOTES.md, "Why the angle grows with the pile"); their rows are the record of that
+rule and are not re-measured.  The growth with the number of beets they show is mostly that
+window's; under the present window see tests/paper/test_pile_profile_study.py."""
 
 import numpy as np
 import pandas as pd
