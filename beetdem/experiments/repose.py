@@ -67,7 +67,11 @@ class ReposeParams:
     of 0.45 m radius by −0.03° (1.78°) — no difference detectable, 0.5° not
     resolved — but 400 instead of 250 beets by **+2.48°** (1.73°): the angle still
     grows with the number of beets, so 250 is a choice of cost, not a converged
-    pile size (a 400-beet run costs about twice as much).
+    pile size (a 400-beet run costs about twice as much).  That study read the piles in the
+    15–85 % window; most of the growth was that window reaching into the one-beet apron of
+    rolled-out roots (``pile_profile_study.csv``: 250 → 600 beets +4.51° in it, −0.19° in
+    the window in root diameters, ``toe_diameters``/``apex_diameters``, which the runs now
+    measure in).
     """
 
     beet_beet: Interaction = BEET_BEET
