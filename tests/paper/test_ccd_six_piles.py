@@ -1,7 +1,9 @@
 """The six-piles-per-run CCD study (bench/ccd_piles_study.py; reference/paper/NOTES.md, "Six
-piles per CCD run"): the committed full-fidelity Table 7 with three more piles per run.  These
-tests check that the stored study is what it says it is — Table 7's runs extended, its ANOVA
-the one its run means give — not any value of it."""
+piles per CCD run"): the full-fidelity Table 7 of session 9 with three more piles per run.  That
+Table 7 was read with the 15–85 % window alone; it is kept, with its Table 8, in
+reference/regenerated/fraction_window/ since the tables were regenerated with the window in root
+diameters (session 10).  These tests check that the stored study is what it says it is — that
+Table 7's runs extended, its ANOVA the one its run means give — not any value of it."""
 
 import json
 
@@ -28,7 +30,7 @@ def _piles(frame):
 
 
 def test_the_study_extends_every_run_of_table7_by_three_new_piles(study):
-    t7 = pd.read_csv(REGEN / "table7.csv")
+    t7 = pd.read_csv(REGEN / "fraction_window" / "table7.csv")
     assert len(study) == len(t7) == 23
     for col in ("no", *(f"{c}_coded" for c in CODED), "restitution", "static_friction",
                 "rolling_friction", "seed"):
