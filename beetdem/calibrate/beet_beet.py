@@ -36,7 +36,7 @@ resumable store; the store directory is per code version (:func:`code_version`).
 from __future__ import annotations
 
 import hashlib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -45,6 +45,7 @@ from scipy import optimize
 
 import beetdem
 from beetdem.calibrate.runner import run_many
+from beetdem.engine.simulation import UnstableStepError
 from beetdem.calibrate.source_version import update_with_sources
 from beetdem.experiments.repose import (ReposeParams, flank_window, repose_params, run_repose,
                                         with_beet_beet)
@@ -100,7 +101,8 @@ def code_version() -> str:
     stale runs)."""
     root = Path(beetdem.__file__).resolve().parent
     files = sorted([*root.glob("engine/*.py"), root / "materials.py", root / "bodies.py"])
-    files += [root / "experiments" / f for f in ("repose.py", "unloading.py", "packing.py", "phases.py")]
+    files += [root / "experiments" / f for f in ("repose.py", "unloading.py", "packing.py", "phases.py",
+                                                 "common.py")]
     files += [root / "measure" / f for f in ("repose.py", "silhouette.py", "profile.py")]
     files += [root / "geometry" / "clearance.py"]
     h = hashlib.sha256()
@@ -124,6 +126,9 @@ class AngleRun:
     wall_seconds: float
     phases: tuple
     retained_beets: int = 0
+    dt_fraction: float = 0.0
+    """The time step the run was made with, as a fraction of the Rayleigh time (0: not
+    recorded); smaller than asked when :func:`with_step_fallback` re-ran it."""
 
 
 @dataclass(frozen=True)
@@ -186,34 +191,54 @@ def _pile_columns(table, points, seeds, piles):
     table["seeds"] = [";".join(str(sd) for sd in pile_seeds(s0, piles)) for s0 in seeds]
     table["pile_angles_deg"] = [";".join(f"{p.angle_deg:.4f}" for p in pt.piles) for pt in points]
     table["pile_sd_deg"] = [pt.pile_sd_deg for pt in points]
+    table["pile_dt_fractions"] = [";".join(f"{p.dt_fraction:g}" for p in pt.piles) for pt in points]
 
 
-def _angle_run(result) -> AngleRun:
+STEP_FALLBACK = 0.5
+"""A pile run stopped by the stability guard is re-run once at this multiple of its
+``dt_fraction`` (:func:`with_step_fallback`)."""
+
+
+def with_step_fallback(fn, params):
+    """(``fn(params)``, params used): if the engine's stability guard stops the run
+    (:class:`~beetdem.engine.simulation.UnstableStepError`: the explicit step cannot carry
+    its contacts, e.g. the fill of beets of low restitution), the same run once more at
+    ``STEP_FALLBACK`` times the time step.  A run is never dropped from a design for it;
+    the step used is recorded (``AngleRun.dt_fraction``).  A second stop is raised."""
+    try:
+        return fn(params), params
+    except UnstableStepError:
+        smaller = replace(params, dt_fraction=params.dt_fraction * STEP_FALLBACK)
+        return fn(smaller), smaller
+
+
+def _angle_run(result, params) -> AngleRun:
     return AngleRun(result.angle_deg, result.std_deg, tuple(result.flank_angles_deg),
                     result.wall_seconds,
                     tuple((p.name, p.reason, p.sim_time, p.steps, p.wall_seconds, p.ke_per_body_end)
-                          for p in result.phases), result.retained_beets)
+                          for p in result.phases), result.retained_beets,
+                    float(params.dt_fraction))
 
 
 def repose_run(params: ReposeParams) -> AngleRun:
     """One cylinder-lifting run (module level, so a process pool can pickle it)."""
-    return _angle_run(run_repose(params))
+    return _angle_run(*with_step_fallback(run_repose, params))
 
 
 def repose_pile_run(params: ReposeParams) -> PileRun:
     """One cylinder-lifting run that keeps its final pile (:class:`PileRun`)."""
-    res = run_repose(params)
-    a = _angle_run(res)
+    res, used = with_step_fallback(run_repose, params)
+    a = _angle_run(res, used)
     spheres = np.column_stack([res.element_positions, res.element_radii]).ravel()
     toe, apex = flank_window(params)
     return PileRun(a.angle_deg, a.std_deg, a.flank_angles_deg, a.wall_seconds, a.phases,
-                   a.retained_beets, tuple(float(v) for v in spheres), int(params.azimuths),
-                   float(toe), float(apex))
+                   a.retained_beets, a.dt_fraction, tuple(float(v) for v in spheres),
+                   int(params.azimuths), float(toe), float(apex))
 
 
 def unloading_run(params: UnloadingParams) -> AngleRun:
     """One unloading run."""
-    return _angle_run(run_unloading(params))
+    return _angle_run(*with_step_fallback(run_unloading, params))
 
 
 def paper_path() -> pd.DataFrame:

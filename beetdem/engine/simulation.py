@@ -46,6 +46,11 @@ RUNAWAY_SPEED = 1000.0
 comes from a numerical blow-up, e.g. an overlap deeper than an element's radius, and would
 otherwise throw the body out of the scene unnoticed)."""
 
+class UnstableStepError(RuntimeError):
+    """The stability guard stopped a run: the stable step of some body's current contacts
+    fell below ``MIN_STABILITY_RATIO`` of the time step (a smaller ``dt_fraction`` carries it)."""
+
+
 MIN_STABILITY_RATIO = 0.67
 """The health check stops a run when the stable step of the current contacts
 (:mod:`beetdem.engine.stability`) falls below this multiple of the time step.  The estimate
@@ -392,7 +397,7 @@ class Simulation:
         dt_stable, b = self.stable_time_step()
         self.min_stability_ratio = min(self.min_stability_ratio, dt_stable / self.dt)
         if dt_stable < MIN_STABILITY_RATIO * self.dt:
-            raise RuntimeError(
+            raise UnstableStepError(
                 f"the stable step of body {b}'s current contacts, {dt_stable:.4g} s, is below "
                 f"{MIN_STABILITY_RATIO:g} of the time step {self.dt:.4g} s at t = {self.time:.6g} s "
                 f"(step {self.step_count}; beetdem.engine.stability): the contacts are too stiff "
