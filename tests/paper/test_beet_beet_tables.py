@@ -98,23 +98,21 @@ def test_the_committed_power_table_is_derived_from_the_committed_table7(t7):
     assert set(committed.piles_per_run) == set(t7.piles)
 
 
-KNOWN_FAILURES = {   # full fidelity (250 beets, 0.45 m, 50 mm/s, 3 piles per run), `beetdem reproduce --full` 09:22-10:17 UTC
-    "table8_model_significant": "full fidelity, 3 piles per run: Model F = 1.06, p = 0.449 - the path's best group "
-                                "was the extension g+2 (0.80, 1.00, 0.13), where the angle has levelled off "
-                                "(30-34 deg from e to g+4) and the factors move it less than the packing noise "
-                                "of a 3-pile mean; beet_beet_power.csv, NOTES.md",
-    "table8_lack_of_fit_not_significant": "lack of fit F = 7.91, p = 0.0058: a quadratic in the absolute error "
-                                          "does not describe a V-shaped response over a plateau (NOTES.md)",
-    "repose_optimum_reproduces_measured": "Eq. 10 optimum (0.800, 1.084, 0.147) on the box's edge, predicted Y "
-                                          "-2.1 % (a negative error: the model is not valid there): "
-                                          "35.51 +- 2.26 deg over 6 runs (13.05 %)",
-    "repose_optimum_first_three_runs": "first three runs at the Eq. 10 optimum: 34.34 deg (9.33 %)",
-    "repose_iso_recommended_reproduces_measured": "recommended iso point (0.811, 1.034, 0.132): 36.80 +- 2.25 deg "
-                                                  "over 6 runs (17.15 %)",
+KNOWN_FAILURES = {   # full fidelity (250 beets, 0.45 m, 50 mm/s, 3 piles per run, window in root diameters), `beetdem reproduce --full` 00:01-00:32 UTC 2026-12-14
+    "table8_model_significant": "full fidelity, 3 piles per run: Model F = 0.54, p = 0.82 - the piles' spread "
+                                "(pure-error mean square 21.6, a pile sd of 2-9 deg at 250 beets in the window "
+                                "in root diameters) swamps what e, mu_s and mu_r do inside the box around a-1 "
+                                "(0.35, 0.55, 0.04); NOTES.md, beet_beet_power.csv",
+    "repose_optimum_reproduces_measured": "Eq. 10 optimum (0.266, 0.634, 0.057) on the box's edge, predicted Y "
+                                          "-6.7 % (a negative error: the model is not valid there): "
+                                          "35.45 +- 2.70 deg over 6 runs (12.86 %)",
+    "repose_optimum_first_three_runs": "first three runs at the Eq. 10 optimum: 37.52 deg (19.46 %)",
+    "repose_iso_recommended_reproduces_measured": "recommended iso point (0.325, 0.544, 0.033): 32.89 +- 3.00 deg "
+                                                  "over 6 runs (4.72 %)",
     "unloading_validation": "the 1000-beet unloading design (third study, U4) forms a dome, not a converged "
-                            "cone: 22.38 deg, 29.5 % below 31.76; its angle still rises with the number of "
-                            "beets (NOTES.md, test_unloading_study.py)",
-    "unloading_validation_recommended": "as unloading_validation: 19.90 deg, 37.3 %, at the recommended set",
+                            "cone: 17.70 deg at the Eq. 10 optimum, 44.3 % below 31.76; its angle still rises "
+                            "with the number of beets (NOTES.md, test_unloading_study.py)",
+    "unloading_validation_recommended": "as unloading_validation: 16.97 deg, 46.6 %, at the recommended set",
 }
 
 

@@ -1,12 +1,15 @@
 """The session-7 diagnostic of the beet–beet verification piles (NOTES.md, "Verification runs
 against the CCD centre"): reads ``reference/regenerated/verification_seed_check.csv`` next to the
-committed Table 7 and verification runs, and checks each reading the notes state."""
+Table 7 and verification runs it was made against — those of session 9, read with the 15–85 %
+window alone and kept in ``reference/regenerated/fraction_window/`` since the tables were
+regenerated with the window in root diameters (session 10) — and checks each reading the notes
+state."""
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from beetdem.reference import load_table
+from beetdem.reference import load_table, reference_dir
 
 pytestmark = pytest.mark.paper
 
@@ -21,14 +24,18 @@ def _rows(point):
     return v[at]
 
 
+def _session9(name):
+    return pd.read_csv(reference_dir("regenerated") / "fraction_window" / f"{name}.csv")
+
+
 def _centre_piles():
-    t = load_table("regenerated", "table7")
+    t = _session9("table7")
     c = t[(t.A_coded == 0) & (t.B_coded == 0) & (t.C_coded == 0)]
     return np.concatenate([np.array(s.split(";"), float) for s in c.pile_angles_deg])
 
 
 def _verification(name):
-    o = load_table("regenerated", "beet_beet_optimum")
+    o = _session9("beet_beet_optimum")
     return o[o.set == name]
 
 
