@@ -25,8 +25,12 @@ def register(subparsers) -> None:
     p.add_argument("--restitution", type=float, default=None, help="beet–beet e (0.534)")
     p.add_argument("--static-friction", type=float, default=None, help="beet–beet μs (0.728)")
     p.add_argument("--rolling-friction", type=float, default=None, help="beet–beet μr (0.080)")
-    p.add_argument("--beets", type=int, default=None, help="number of beets (lift: 250, quick 200; unload: 250, quick 150)")
-    p.add_argument("--radius-mm", type=float, default=None, help="cylinder or container inner radius [mm] (lift: 450, quick 400; unload: 450, quick 400)")
+    p.add_argument("--beets", type=int, default=None, help="number of beets (lift: 250, quick 200; unload: 1000, quick 150)")
+    p.add_argument("--radius-mm", type=float, default=None, help="cylinder or container inner radius [mm] (lift: 450, quick 400; unload: 650, quick 400)")
+    p.add_argument("--toe-d", type=float, default=None,
+                   help="measured flank starts this many beet diameters above the floor (1.5; quick unload 0)")
+    p.add_argument("--apex-d", type=float, default=None,
+                   help="measured flank ends this many beet diameters below the apex (1.0; quick unload 0)")
     p.add_argument("--lift-speed-mm-s", type=float, default=None, help="lift only: lift speed [mm/s] (50)")
     p.add_argument("--seed", type=int, default=0, help="packing seed of the first replicate (0)")
     p.add_argument("--replicates", type=int, default=1, help="replicates (seeds seed, seed+1, …)")
@@ -46,6 +50,10 @@ def make_params(args) -> list:
     over = {}
     if args.beets is not None:
         over["n_beets"] = args.beets
+    if args.toe_d is not None:
+        over["toe_diameters"] = args.toe_d
+    if args.apex_d is not None:
+        over["apex_diameters"] = args.apex_d
     if args.test == "lift":
         if args.radius_mm is not None:
             over["cylinder_radius"] = args.radius_mm / 1e3
@@ -77,6 +85,8 @@ def run(args) -> int:
     if args.json:
         print(json.dumps({"test": args.test, "fidelity": plist[0].fidelity, "n_beets": plist[0].n_beets,
                           "beet_beet": plist[0].beet_beet.__dict__,
+                          "toe_diameters": plist[0].toe_diameters,
+                          "apex_diameters": plist[0].apex_diameters,
                           "runs": [dict(seed=p.seed, angle_deg=r.angle_deg, std_deg=r.std_deg,
                                         wall_seconds=r.wall_seconds, phases=r.phases)
                                    for p, r in zip(plist, results)],
@@ -84,7 +94,9 @@ def run(args) -> int:
         return 0
     bb = plist[0].beet_beet
     print(f"{args.test} ({plist[0].fidelity}, {plist[0].n_beets} beets; beet–beet e = {bb.restitution:g}, "
-          f"μs = {bb.static_friction:g}, μr = {bb.rolling_friction:g})")
+          f"μs = {bb.static_friction:g}, μr = {bb.rolling_friction:g}; flank measured from "
+          f"{plist[0].toe_diameters:g} beet diameters above the floor to {plist[0].apex_diameters:g} "
+          "below the apex, within 15–85 % of its height)")
     for p, r in zip(plist, results):
         phases = ", ".join(f"{ph[0]} {ph[2]:.2f} s ({ph[1]})" for ph in r.phases)
         print(f"  seed {p.seed}: {r.angle_deg:6.2f}° ± {r.std_deg:5.2f} over the flanks of 8 views; "

@@ -133,6 +133,19 @@ def test_pile_cli_refuses_bad_replicates(capsys):
     assert main(["pile", "unload", "--lift-speed-mm-s", "100"]) == 2
 
 
+def test_pile_cli_sets_the_measured_flank_in_beet_diameters():
+    import argparse
+
+    from beetdem.cli import run_repose as cli_pile
+
+    args = argparse.Namespace(test="lift", quick=True, restitution=None, static_friction=None,
+                              rolling_friction=None, beets=None, radius_mm=None,
+                              lift_speed_mm_s=None, seed=0, replicates=1, toe_d=2.0, apex_d=0.5)
+    (p,) = cli_pile.make_params(args)
+    assert (p.toe_diameters, p.apex_diameters) == (2.0, 0.5)
+    assert main(["pile", "lift", "--toe-d", "-1"]) == 2
+
+
 def test_path_grows_until_it_brackets_the_measured_angle():
     below = [26.4, 23.3, 26.3, 27.0, 28.0, 28.8, 27.5]  # quick fidelity a-g: all below 31.41, best f
     assert bb.extension_side(below, 31.41, 5) == "high"
