@@ -38,6 +38,7 @@ sys.path.insert(0, str(ROOT))
 
 from beetdem.calibrate.beet_beet import code_version  # noqa: E402
 from beetdem.calibrate.runner import run_many  # noqa: E402
+from beetdem.experiments.common import root_diameter  # noqa: E402
 from beetdem.experiments.repose import ReposeParams, repose_params, run_repose  # noqa: E402
 from beetdem.experiments.unloading import UnloadingParams, run_unloading, unloading_params  # noqa: E402
 from beetdem.geometry import representative_beet_template  # noqa: E402
@@ -48,9 +49,9 @@ STORE = ROOT / "runs" / "repose_study"
 
 
 def beet_diameter() -> float:
-    """Equivalent-volume diameter of the representative beet [m]: (6 m / (π ρ))^(1/3)."""
-    t = representative_beet_template()
-    return float((6.0 * t.mass / (np.pi * BEET.density)) ** (1.0 / 3.0))
+    """Equivalent-volume diameter of the representative beet [m]
+    (:func:`beetdem.experiments.common.root_diameter`)."""
+    return root_diameter(representative_beet_template(), BEET.density)
 
 
 @dataclass(frozen=True)
