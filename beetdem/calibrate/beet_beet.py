@@ -81,8 +81,9 @@ SEED_STRIDE = 10_000
 def fidelity_text(fidelity: str) -> str:
     """One line saying what a fidelity means for the beet–beet runs (for reports)."""
     p = repose_params(fidelity)
-    caveat = ("; a quick pile reads lower than a full one (−2.4° ± 1.0° at beetdem's CCD centre, "
-              "NOTES.md 'Lift study refreshed'): a preview, not full results" if fidelity == "quick" else "")
+    caveat = ("; a quick pile read 2.4° ± 1.0° below a full one in the 15–85 % window and "
+              "3.0° ± 1.9° below it in the window in root diameters (beetdem's session-9 CCD centre, "
+              "NOTES.md): a preview, not full results" if fidelity == "quick" else "")
     return (f"{fidelity}: {p.n_beets} beets per pile in a {p.cylinder_radius:.2f} m cylinder, lifted at "
             f"{p.lift_speed * 1e3:g} mm/s; {PILES_PER_POINT[fidelity]} pile(s) per run of Tables 5 and 7; "
             f"{VERIFY_RUNS[fidelity]} verification runs{caveat}")

@@ -58,3 +58,11 @@ def test_a_wider_cylinder_leaves_the_angle_unchanged(study):
     """By the declared (unpaired) rule: +3.22° against 2·SE_Δ = 3.59°.  Paired by seed the
     difference is +3.22 ± 0.99°, so a wider cylinder probably reads steeper; NOTES.md says so."""
     assert insensitive(_angles(study, 50.0), _angles(study, 50.0, radius_mm=550.0))
+
+
+def test_quick_fidelity_reads_as_full_by_the_rule(study):
+    """Quick (200 beets, 0.40 m) against full: −2.98° against 2·SE_Δ = 3.76° (paired −2.98 ±
+    1.92°): no difference detected at 10 seeds, not a shown absence of one (NOTES.md)."""
+    quick = study[study.fidelity == "quick"]
+    assert len(quick) == 10 and set(quick.n_beets) == {repose_params("quick").n_beets}
+    assert insensitive(_angles(study, 50.0), quick.sort_values("seed").angle_deg.to_numpy(float))
