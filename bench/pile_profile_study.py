@@ -167,8 +167,10 @@ def main(argv=None) -> int:
     ap.add_argument("--toe-d", type=float, default=1.5, help="absolute window: lowest level [d]")
     ap.add_argument("--apex-d", type=float, default=1.0, help="absolute window: below apex [d]")
     ap.add_argument("--out", default="pile_profile_study")
+    ap.add_argument("--version", default=None,
+                    help="read: the code version whose stored piles to read (default: the current)")
     a = ap.parse_args(argv)
-    version = code_version()
+    version = a.version or code_version()
     bb = tuple(float(s) for s in a.beet_beet.split(","))
     ns = [int(s) for s in a.n_beets.split(",")]
     if a.action == "run":
@@ -182,10 +184,12 @@ def main(argv=None) -> int:
     import repose_study as rs
     d = rs.beet_diameter()
     files = sorted((STORE / version).glob("n*_s*.npz"))
+    if not files:
+        raise SystemExit(f"no stored piles in {STORE / version} (another code version? --version)")
     rows = [read_pile(f, d, a.toe_d, a.apex_d) for f in files]
     rows = [r for r in rows if r["n_beets"] in ns and r["seed"] in _seeds(a.seeds)]
     df = pd.DataFrame(rows).sort_values(["n_beets", "seed"])
-    df.insert(0, "code_version", version)
+    df.insert(0, "code_version", version)   # the version the piles were simulated with
     out = OUTDIR / f"{a.out}.csv"
     df.to_csv(out, index=False, float_format="%.6g")
     meta = {"command": "python3 bench/pile_profile_study.py " + " ".join(argv or sys.argv[1:]),
