@@ -117,7 +117,7 @@ def ring_profile(centres, radii, width=RING, r_max=2.0) -> np.ndarray:
     return out
 
 
-def read_pile(path: Path, d: float, toe_d: float, apex_d: float) -> dict:
+def read_pile(path: Path, d: float, toe_d: float, apex_d: float, azimuths: int = 8) -> dict:
     z = np.load(path)
     c, r = z["centres"], z["radii"]
     params = json.loads(str(z["params"]))
@@ -132,9 +132,9 @@ def read_pile(path: Path, d: float, toe_d: float, apex_d: float) -> dict:
         return ((lambda h, sil: toe_d * d / sil.pixel / h),
                 (lambda h, sil: 1.0 - apex_d * d / sil.pixel / h))
 
-    default = _window_angles(c, r, *frac(0.15, 0.85))
-    upper = _window_angles(c, r, *frac(0.30, 0.85))
-    absol = _window_angles(c, r, *absolute())
+    default = _window_angles(c, r, *frac(0.15, 0.85), azimuths=azimuths)
+    upper = _window_angles(c, r, *frac(0.30, 0.85), azimuths=azimuths)
+    absol = _window_angles(c, r, *absolute(), azimuths=azimuths)
     height = float((c[:, 2] + r).max())
     prof = ring_profile(c, r)
     return dict(n_beets=n_beets, seed=int(params["seed"]),
@@ -167,6 +167,7 @@ def main(argv=None) -> int:
     ap.add_argument("--toe-d", type=float, default=1.5, help="absolute window: lowest level [d]")
     ap.add_argument("--apex-d", type=float, default=1.0, help="absolute window: below apex [d]")
     ap.add_argument("--out", default="pile_profile_study")
+    ap.add_argument("--azimuths", type=int, default=8, help="read: views over 180 degrees (8)")
     ap.add_argument("--version", default=None,
                     help="read: the code version whose stored piles to read (default: the current)")
     a = ap.parse_args(argv)
@@ -186,7 +187,7 @@ def main(argv=None) -> int:
     files = sorted((STORE / version).glob("n*_s*.npz"))
     if not files:
         raise SystemExit(f"no stored piles in {STORE / version} (another code version? --version)")
-    rows = [read_pile(f, d, a.toe_d, a.apex_d) for f in files]
+    rows = [read_pile(f, d, a.toe_d, a.apex_d, a.azimuths) for f in files]
     rows = [r for r in rows if r["n_beets"] in ns and r["seed"] in _seeds(a.seeds)]
     df = pd.DataFrame(rows).sort_values(["n_beets", "seed"])
     df.insert(0, "code_version", version)   # the version the piles were simulated with
@@ -195,6 +196,7 @@ def main(argv=None) -> int:
     meta = {"command": "python3 bench/pile_profile_study.py " + " ".join(argv or sys.argv[1:]),
             "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
             "code_version": version, "beet_diameter_m": d, "toe_d": a.toe_d, "apex_d": a.apex_d,
+            "azimuths": a.azimuths,
             "git": rs._git_state(), "loadavg": list(os.getloadavg())}
     out.with_suffix(".meta.json").write_text(json.dumps(meta, indent=2) + "\n")
     print(df.groupby("n_beets")[["run_angle_deg", "default_deg", "absolute_deg", "upper_deg",
