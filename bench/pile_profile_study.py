@@ -75,27 +75,18 @@ def simulate(task: tuple) -> str:
     return f"{out.name}: {res.angle_deg:.2f} deg, {cpu:.0f} s CPU"
 
 
-def _free_mask(centres, radii, n_beets, k, retained) -> np.ndarray:
-    """Elements of beets not held in the cylinder.  Held beets are wholly above the
-    cylinder's lower edge inside its radius; with none retained (every pile of this study
-    so far) every element is free.  A pile with held beets is refused: its mask cannot be
-    re-derived from the stored spheres alone."""
-    if retained:
-        raise ValueError("pile with beets held in the cylinder: not supported by this study")
-    return np.ones(len(radii), bool)
-
-
-def _window_angles(centres, radii, low_of_h, high_of_h, azimuths=8) -> np.ndarray:
-    """The 16 flank angles [deg] with each view's window given as functions of its apex
-    height H [pixels]: (low_of_h(H), high_of_h(H)) as fractions of H."""
+def _window_angles(centres, radii, low, high, toe=0.0, apex=0.0, azimuths=8) -> np.ndarray:
+    """The 2·``azimuths`` flank angles [deg] in the window from ``low`` to ``high`` of each
+    view's apex height, also ``toe`` [m] above the floor and ``apex`` [m] below the apex at
+    least (``measure.profile.stable_window``; low 0 and high 1 give a window in lengths
+    alone); NaN for a view whose window is empty or too short."""
     out = []
     for phi in view_azimuths(azimuths):
         sil = render_silhouette(centres, radii, float(phi), floor_z=0.0)
-        first = measure_profile(sil.mask, floor_line=sil.floor_line)
-        h = first.apex_height
         try:
-            m = measure_profile(sil.mask, floor_line=sil.floor_line,
-                                low_fraction=low_of_h(h, sil), high_fraction=high_of_h(h, sil))
+            m = measure_profile(sil.mask, floor_line=sil.floor_line, low_fraction=low,
+                                high_fraction=high, toe_height=toe / sil.pixel,
+                                apex_depth=apex / sil.pixel)
         except ValueError:   # pile too low for the window (or too few points): not read
             out += [np.nan, np.nan]
             continue
@@ -122,19 +113,11 @@ def read_pile(path: Path, d: float, toe_d: float, apex_d: float, azimuths: int =
     c, r = z["centres"], z["radii"]
     params = json.loads(str(z["params"]))
     n_beets = int(params["n_beets"])
-    free = _free_mask(c, r, n_beets, int(z["elements_per_beet"]), int(z["retained_beets"]))
-    c, r = c[free], r[free]
-
-    def frac(lo, hi):
-        return (lambda h, sil: lo), (lambda h, sil: hi)
-
-    def absolute():
-        return ((lambda h, sil: toe_d * d / sil.pixel / h),
-                (lambda h, sil: 1.0 - apex_d * d / sil.pixel / h))
-
-    default = _window_angles(c, r, *frac(0.15, 0.85), azimuths=azimuths)
-    upper = _window_angles(c, r, *frac(0.30, 0.85), azimuths=azimuths)
-    absol = _window_angles(c, r, *absolute(), azimuths=azimuths)
+    if int(z["retained_beets"]):   # their mask cannot be re-derived from the spheres alone
+        raise ValueError(f"{path.name}: beets held in the cylinder; not supported by this study")
+    default = _window_angles(c, r, 0.15, 0.85, azimuths=azimuths)
+    upper = _window_angles(c, r, 0.30, 0.85, azimuths=azimuths)
+    absol = _window_angles(c, r, 0.0, 1.0, toe_d * d, apex_d * d, azimuths=azimuths)
     height = float((c[:, 2] + r).max())
     prof = ring_profile(c, r)
     return dict(n_beets=n_beets, seed=int(params["seed"]),

@@ -303,9 +303,8 @@ def test_pile_profile_windows_in_length_and_in_fractions_agree_on_a_cone():
     from beetdem.measure.synthetic import cone_of_spheres
 
     c, r = cone_of_spheres(np.radians(32.0), 0.6, 0.02, 0.04, candidates=30000, seed=1)
-    frac = pps._window_angles(c, r, lambda h, s: 0.15, lambda h, s: 0.85, azimuths=2)
-    absolute = pps._window_angles(c, r, lambda h, s: 0.10 / s.pixel / h,
-                                  lambda h, s: 1.0 - 0.08 / s.pixel / h, azimuths=2)
+    frac = pps._window_angles(c, r, 0.15, 0.85, azimuths=2)
+    absolute = pps._window_angles(c, r, 0.0, 1.0, 0.10, 0.08, azimuths=2)
     assert abs(np.mean(frac) - np.mean(absolute)) < 1.5
-    none = pps._window_angles(c, r, lambda h, s: 0.9, lambda h, s: 0.5, azimuths=1)
+    none = pps._window_angles(c, r, 0.0, 1.0, 0.4, 0.4, azimuths=1)
     assert np.isnan(none).all()
