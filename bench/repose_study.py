@@ -148,13 +148,15 @@ def main(argv=None) -> int:
                     help="time step as a fraction of the Rayleigh time (default the experiment's 0.2)")
     ap.add_argument("--cylinder-wall", default="analytic", choices=("analytic", "mesh"))
     ap.add_argument("--beet-beet", default="0.534,0.728,0.080", help="e,mu_s,mu_r")
+    ap.add_argument("--rolling-model", default="cdt", choices=("cdt", "epsd"),
+                    help="beet–beet rolling model (beet–steel keeps the calibrated cdt)")
     ap.add_argument("--seeds", default="0-2")
     ap.add_argument("--study", default="", help="label written in the 'study' column")
     ap.add_argument("--out", required=True, help="CSV name in reference/regenerated (rows appended)")
     a = ap.parse_args(argv)
     e, mus, mur = (float(x) for x in a.beet_beet.split(","))
     steel, steel_src = _beet_steel()
-    bb = Interaction(e, mus, mur)
+    bb = Interaction(e, mus, mur, rolling_model=a.rolling_model)
     plist, rows = [], []
     for n in _floats(a.n_beets):
         for rad in _floats(a.radius_mm):
@@ -197,6 +199,8 @@ def main(argv=None) -> int:
                        door_speed_mm_s=p.door_speed * 1e3, floor=p.floor)
         row.update(restitution=e, static_friction=mus, rolling_friction=mur, seed=p.seed,
                    dt_fraction=p.dt_fraction)
+        if a.rolling_model != "cdt":
+            row["rolling_model"] = a.rolling_model
         r = asdict(r)
         row.update(angle_deg=r["angle_deg"], std_deg=r["std_deg"], n_flanks=r["n_flanks"],
                    retained_beets=r["retained_beets"], pile_height_mm=r["pile_height_mm"],
@@ -220,7 +224,7 @@ def main(argv=None) -> int:
         "generator": "bench/repose_study.py", "rows_appended": len(new),
         "date_utc": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "git": _git_state(), "code_version": cv, "python": sys.version.split()[0],
-        "beet_steel": steel_src, "beet_beet": [e, mus, mur],
+        "beet_steel": steel_src, "beet_beet": [e, mus, mur], "beet_beet_rolling_model": a.rolling_model,
         "wall_seconds": round(time.perf_counter() - t0, 1),
         "load_average_before": load0, "load_average_after": list(os.getloadavg()),
         "equivalent_beet_diameter_mm": round(d * 1e3, 2)})
