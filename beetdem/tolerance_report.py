@@ -1,8 +1,10 @@
 """Compare the regenerated tables with the paper under ``reference/tolerances.toml``.
 
 Table-driven: each ``[[check]]`` entry of the TOML file names a regenerated
-table, a kind (``rows``, ``range``, ``max``; documented at the top of the TOML
-file), its limits and the physical reason for them.  :func:`evaluate` turns
+table, a kind (``rows``, ``range``, ``max``, ``ranking``; documented at the top of
+the TOML file), its limits and the physical reason for them.  A ``ranking`` entry is a
+finding, not a gate: its status is ``agrees`` or ``differs`` (the paper's order of the
+factors against beetdem's), never ``fail``.  :func:`evaluate` turns
 every entry into :class:`CheckRow` records (one per compared row), which the
 CLI prints and the tests in ``tests/paper`` assert on.  A regenerated table
 that does not exist yet gives one row with status ``missing``.
@@ -38,7 +40,7 @@ class CheckRow:
     regenerated: float
     reference: str      # the paper value or the allowed range, as text
     difference: str
-    status: str         # "pass" | "fail" | "missing"
+    status: str         # "pass" | "fail" | "missing"; a ranking: "agrees" | "differs" | "missing"
     reason: str
 
 
@@ -132,9 +134,52 @@ def evaluate_check(check: dict, regenerated=None) -> list[CheckRow]:
                 ok = abs(got) <= check["limit"]
                 rows.append(CheckRow(name, item, got, f"<= {check['limit']:g}", "",
                                      "pass" if ok else "fail", reason))
+    elif kind == "ranking":
+        rows.append(_ranking_row(check, regen, reason))
     else:
-        raise ValueError(f"check {name!r}: unknown kind {kind!r} (rows, range, max)")
+        raise ValueError(f"check {name!r}: unknown kind {kind!r} (rows, range, max, ranking)")
     return rows
+
+
+def _values(frame, key: str, column: str, items) -> dict | None:
+    out = {}
+    for it in items:
+        match = frame[frame[key].astype(str) == str(it)]
+        if match.empty or column not in frame.columns or not math.isfinite(float(match[column].iloc[0])):
+            return None
+        out[it] = float(match[column].iloc[0])
+    return out
+
+
+def _ranking_row(check: dict, regen: pd.DataFrame, reason: str) -> CheckRow:
+    """The order of ``items`` by ``value`` (largest first) in the regenerated and the paper
+    table, joined on ``key``.  ``regenerated`` is Spearman's rank correlation of the two
+    orders (1 = same order, −1 = reversed); with ``p_column`` the difference text says
+    when no regenerated item is significant at 5 % (its order is then a draw)."""
+    (kr, kp), (vr, vp), items = check["key"], check["value"], list(check["items"])
+    labels = check.get("labels", {})
+    paper = _values(load_table("paper", check["paper"]), kp, vp, items)
+    ours = _values(regen, kr, vr, items)
+    if paper is None or ours is None:
+        return CheckRow(check["name"], f"order by {vr}", math.nan, "", "", "missing", reason)
+
+    def order(vals):
+        return sorted(items, key=lambda i: -vals[i])
+
+    po, ro = order(paper), order(ours)
+    n = len(items)
+    rho = 1.0 - 6.0 * sum((po.index(i) - ro.index(i)) ** 2 for i in items) / (n * (n * n - 1)) if n > 1 else 1.0
+
+    def text(o):
+        return " > ".join(f"{i} ({labels[i]})" if i in labels else str(i) for i in o)
+
+    diff = "beetdem: " + text(ro) + f" ({vr} " + ", ".join(f"{ours[i]:.3g}" for i in ro) + ")"
+    if "p_column" in check:
+        p = _values(regen, kr, check["p_column"], items)
+        if p is not None and min(p.values()) >= 0.05:
+            diff += "; no item significant at 5 %, so the order is a draw"
+    return CheckRow(check["name"], f"order by {vr}", rho, " > ".join(po), diff,
+                    "agrees" if po == ro else "differs", reason)
 
 
 def evaluate(path=None, regenerated=None) -> list[CheckRow]:
@@ -194,7 +239,9 @@ def format_report(rows: list[CheckRow]) -> str:
             last = r.check
         out.append(f"  {r.status.upper():7s} {r.item:42s} regenerated {r.regenerated:10.4g}  "
                    f"paper/limit {r.reference:>14s}  {r.difference}")
-    n = {s: sum(r.status == s for r in rows) for s in ("pass", "fail", "missing")}
-    out.append(f"\n{n['pass']} pass, {n['fail']} fail, {n['missing']} missing "
+    n = {s: sum(r.status == s for r in rows) for s in ("pass", "fail", "missing", "agrees", "differs")}
+    findings = (f", findings: {n['agrees']} agree with the paper, {n['differs']} differ (not failures)"
+                if n["agrees"] + n["differs"] else "")
+    out.append(f"\n{n['pass']} pass, {n['fail']} fail, {n['missing']} missing{findings} "
                f"(a report; the tests in tests/paper do the gating)")
     return "\n".join(out).lstrip("\n")
