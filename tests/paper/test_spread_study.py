@@ -99,3 +99,20 @@ def test_per_cpu_second_the_largest_piles_are_not_worse_than_the_smallest(spread
     s10 = s10[(s10.study == "lift-speed") & (s10.lift_speed_mm_s == 50)]
     small = s10.angle_deg.var() * check.cpu_seconds.mean()
     assert _budget_variance(_study(spread, "similar-1000")) < small
+
+
+def test_at_1000_beets_a_100_mm_s_lift_is_not_quasi_static(spread):
+    """Declared: 100 against 50 mm/s by |Δ| < max(0.5°, 2·SE_Δ), seeds 0–5.  Measured 36.50 against
+    40.50° (Δ −4.01°, 2·SE_Δ 1.48°; paired −4.01 ± 0.50°): the lift speed matters there."""
+    fast = _study_speed(spread, "similar-1000-lift100", 100.0)
+    slow = _study(spread, "similar-1000")
+    assert list(fast.seed) == list(slow.seed) == list(range(6))
+    se = np.hypot(fast.angle_deg.std() / np.sqrt(6), slow.angle_deg.std() / np.sqrt(6))
+    assert abs(fast.angle_deg.mean() - slow.angle_deg.mean()) > max(0.5, 2.0 * se)
+
+
+def _study_speed(spread, name, speed_mm_s):
+    g = spread[spread.study == name].sort_values("seed")
+    assert len(g) > 0 and set(g.lift_speed_mm_s) == {speed_mm_s}, name
+    assert set(g.n_beets) == {1000} and set(g.cylinder_radius_mm) == {714.0}
+    return g
