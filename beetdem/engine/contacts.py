@@ -285,6 +285,60 @@ def _mesh_candidates(e, cx, cy, cz, r, t0, t1, tri_list, k0, k1, use_list, tri_c
     return nc
 
 
+@kernel(inline=True)
+def _wall_contact(b, w, cx, cy, cz, r, delta, nx, ny, nz, hist, rhist, pos, vel_half, vel_pred,
+                  w_half, w_pred, mass, inertia, body_mat, wall_mat, pair_table, wall_kin, clip,
+                  dt):
+    """The law of one element–wall contact: element centre c [m] and radius r [m] of body b,
+    overlap ``delta`` [m] and unit normal n (wall → element) with wall w, history
+    ``hist`` (δt [m], St [N/m]) and ``rhist`` (epsd rolling angle [rad]).
+
+    Returns (cpx, cpy, cpz, fx, fy, fz, mx, my, mz, roll, h0, h1, h2, h3, r0, r1, r2): the
+    contact point [m], the force on the element [N], its own (epsd) torque [N m], the cdt
+    rolling torque magnitude [N m] and the new history.  The body's mean inertia is read
+    only for the epsd model, the one sub-model that uses it."""
+    a = r - 0.5 * delta
+    cpx, cpy, cpz = cx - a * nx, cy - a * ny, cz - a * nz
+    kin = wall_kin[w]
+    sx, sy, sz = cross(kin[3], kin[4], kin[5], cpx - kin[6], cpy - kin[7], cpz - kin[8])
+    sx += kin[0]
+    sy += kin[1]
+    sz += kin[2]
+    ux, uy, uz = _point_velocity(vel_half, w_half, pos, b, cpx, cpy, cpz)
+    vx, vy, vz = _point_velocity(vel_pred, w_pred, pos, b, cpx, cpy, cpz)
+    arm = math.sqrt((cpx - pos[b, 0])**2 + (cpy - pos[b, 1])**2 + (cpz - pos[b, 2])**2)
+    mb = body_mat[b]
+    mw = wall_mat[w]
+    model = int(pair_table[mb, mw, P_ROLL])
+    inertia_r = _mean_inertia(inertia, b) if model == ROLL_EPSD else 0.0
+    (fx, fy, fz, mx, my, mz, roll_i, roll_j, _,
+     h0, h1, h2, h3, r0, r1, r2) = contact_step(
+        (pair_table[mb, mw, P_ESTAR], pair_table[mb, mw, P_GSTAR],
+         pair_table[mb, mw, P_BETA], pair_table[mb, mw, P_MUS], pair_table[mb, mw, P_MUR],
+         pair_table[mb, mw, P_ETA_R]), model, clip, dt,
+        nx, ny, nz, delta, r, mass[b],
+        inertia_r, ux - sx, uy - sy, uz - sz, vx - sx, vy - sy, vz - sz,
+        w_half[b, 0] - kin[3], w_half[b, 1] - kin[4], w_half[b, 2] - kin[5],
+        w_pred[b, 0] - kin[3], w_pred[b, 1] - kin[4], w_pred[b, 2] - kin[5],
+        0.5 * ((w_half[b, 0] + kin[3]) * nx + (w_half[b, 1] + kin[4]) * ny
+               + (w_half[b, 2] + kin[5]) * nz),
+        hist, rhist, arm, 0.0)
+    return cpx, cpy, cpz, fx, fy, fz, mx, my, mz, roll_i, h0, h1, h2, h3, r0, r1, r2
+
+
+@kernel
+def _whole_walls_only(e, n_cand, wall_kind, wc_wall):
+    """True if element e has a candidate list (n_cand > 0) of planes and cylinders only (no
+    mesh triangle).  Reads the wall indices alone: the triangle column ``wc_tri`` is a
+    further cache line per element that only a mesh candidate needs."""
+    if n_cand <= 0:
+        return False
+    for q in range(n_cand):
+        if wall_kind[wc_wall[e, q]] == WALL_MESH:
+            return False
+    return True
+
+
 @kernel(parallel=True)
 def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_half, w_pred,
                 mass, inertia, body_mat, pair_table, clip, dt,
@@ -299,120 +353,180 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
     tested: whole walls, or a mesh's candidate triangles; wc_n[e] < 0 means every
     wall in full.
 
-    cand_f, cand_i, new_f, new_i are scratch rows of the executing thread
-    (``get_thread_id()``; at least as many rows as Numba threads), so that they stay
-    in cache; every entry read is written first for the same element.
+    An element whose candidates are planes and cylinders only (:func:`_whole_walls_only`)
+    copies its old slots' keys and histories into the thread's scratch row of cand_i /
+    cand_f, then writes each contact straight into its new slot; any other element goes
+    through :func:`_element_wall_slots`.  Both give the same contacts, in the same order,
+    with the same history.  cand_f, cand_i, new_f, new_i are scratch rows of the
+    executing thread (``get_thread_id()``; at least as many rows as Numba threads), so
+    that they stay in cache; every entry read is written first for the same element.
     """
     for e in prange(elem_pos.shape[0]):
-        if wc_n[e] == 0 and slot_n[e] == 0:
+        n_cand = wc_n[e]
+        n_old = slot_n[e]
+        if n_cand == 0 and n_old == 0:
             continue   # no wall candidate and no slot to clear (most elements): nothing to do
         t = get_thread_id()
+        if not _whole_walls_only(e, n_cand, wall_kind, wc_wall):
+            _element_wall_slots(e, t, elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred,
+                                w_half, w_pred, mass, inertia, body_mat, pair_table, clip, dt,
+                                wall_kind, wall_mat, geom_cur, wall_kin, tri_start, tri_cur,
+                                tri_vert, tri_edge, tri_key, edge_tris, edge_verts, edge_key,
+                                vert_key, vert_tri_start, vert_tris, slot_n, slot_key, slot_wall,
+                                slot_hist, slot_rhist, slot_force, slot_torque, slot_cp,
+                                slot_roll, slot_delta, cand_f, cand_i, new_f, new_i, overflow,
+                                wc_n, wc_wall, wc_tri)
+            continue
         cx, cy, cz = elem_pos[e, 0], elem_pos[e, 1], elem_pos[e, 2]
         r = elem_radius[e]
+        for s in range(n_old):
+            cand_i[t, s, 0] = slot_key[e, s]
+            cand_i[t, s, 1] = slot_wall[e, s]
+            for c in range(4):
+                cand_f[t, s, c] = slot_hist[e, s, c]
+            for c in range(3):
+                cand_f[t, s, 4 + c] = slot_rhist[e, s, c]
+        b = elem_body[e]
         n_new = 0
-        n_cand = wc_n[e]
-        n_ent = wall_kind.shape[0] if n_cand < 0 else n_cand
-        q = 0
-        while q < n_ent:
-            q_end = q + 1
-            if n_cand < 0:
-                w = q
-                listed = False
+        for q in range(n_cand):
+            w = wc_wall[e, q]
+            if wall_kind[w] == WALL_PLANE:
+                delta, nx, ny, nz = plane_contact(geom_cur[w], cx, cy, cz, r)
             else:
-                w = wc_wall[e, q]
-                listed = wc_tri[e, q] >= 0
-                if listed:   # the candidate triangles of one mesh are consecutive
-                    while q_end < n_ent and wc_wall[e, q_end] == w:
-                        q_end += 1
-            q0 = q
-            q = q_end
-            kind = wall_kind[w]
-            if kind == WALL_MESH:
-                nc = _mesh_candidates(t, cx, cy, cz, r, tri_start[w], tri_start[w + 1], wc_tri[e],
-                                      q0, q_end, listed, tri_cur, tri_vert, tri_edge, tri_key,
-                                      edge_tris, edge_verts, edge_key, vert_key, vert_tri_start,
-                                      vert_tris, cand_f, cand_i)
-                for k in range(nc):
-                    if cand_i[t, k, 3] == 0:
-                        continue
-                    if n_new >= MAX_WALL_CONTACTS:
-                        overflow[e] = 1
-                        break
-                    for c in range(7):
-                        new_f[t, n_new, c] = cand_f[t, k, c]
-                    new_i[t, n_new, 0] = cand_i[t, k, 2]
-                    new_i[t, n_new, 1] = w
-                    n_new += 1
-            else:
-                if kind == WALL_PLANE:
-                    delta, nx, ny, nz = plane_contact(geom_cur[w], cx, cy, cz, r)
-                else:
-                    delta, nx, ny, nz = cylinder_contact(geom_cur[w], cx, cy, cz, r)
-                if delta <= 0.0:
+                delta, nx, ny, nz = cylinder_contact(geom_cur[w], cx, cy, cz, r)
+            if delta <= 0.0:
+                continue
+            if n_new >= MAX_WALL_CONTACTS:
+                overflow[e] = 1
+                continue
+            key = -(w + 1)
+            h0, h1, h2, h3, r0, r1, r2 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            for s in range(n_old):
+                if cand_i[t, s, 0] == key and cand_i[t, s, 1] == w:
+                    h0, h1, h2, h3 = cand_f[t, s, 0], cand_f[t, s, 1], cand_f[t, s, 2], cand_f[t, s, 3]
+                    r0, r1, r2 = cand_f[t, s, 4], cand_f[t, s, 5], cand_f[t, s, 6]
+                    break
+            (cpx, cpy, cpz, fx, fy, fz, mx, my, mz, roll_i,
+             h0, h1, h2, h3, r0, r1, r2) = _wall_contact(
+                b, w, cx, cy, cz, r, delta, nx, ny, nz, (h0, h1, h2, h3), (r0, r1, r2), pos,
+                vel_half, vel_pred, w_half, w_pred, mass, inertia, body_mat, wall_mat,
+                pair_table, wall_kin, clip, dt)
+            k = n_new
+            slot_key[e, k] = key
+            slot_wall[e, k] = w
+            slot_delta[e, k] = delta
+            slot_hist[e, k, 0], slot_hist[e, k, 1], slot_hist[e, k, 2] = h0, h1, h2
+            slot_hist[e, k, 3] = h3
+            slot_rhist[e, k, 0], slot_rhist[e, k, 1], slot_rhist[e, k, 2] = r0, r1, r2
+            slot_cp[e, k, 0], slot_cp[e, k, 1], slot_cp[e, k, 2] = cpx, cpy, cpz
+            slot_force[e, k, 0], slot_force[e, k, 1], slot_force[e, k, 2] = fx, fy, fz
+            slot_torque[e, k, 0], slot_torque[e, k, 1], slot_torque[e, k, 2] = mx, my, mz
+            slot_roll[e, k] = roll_i
+            n_new += 1
+        for k in range(n_new, n_old):
+            slot_key[e, k] = EMPTY_KEY
+        slot_n[e] = n_new
+
+
+@kernel
+def _element_wall_slots(e, t, elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_half,
+                        w_pred, mass, inertia, body_mat, pair_table, clip, dt,
+                        wall_kind, wall_mat, geom_cur, wall_kin, tri_start, tri_cur, tri_vert,
+                        tri_edge, tri_key, edge_tris, edge_verts, edge_key, vert_key,
+                        vert_tri_start, vert_tris, slot_n, slot_key, slot_wall, slot_hist,
+                        slot_rhist, slot_force, slot_torque, slot_cp, slot_roll, slot_delta,
+                        cand_f, cand_i, new_f, new_i, overflow, wc_n, wc_wall, wc_tri):
+    """The wall contacts of element e against any walls (mesh triangles included), ``t``
+    being the executing thread's scratch row: every contact found is staged in new_f[t] /
+    new_i[t], its law evaluated there with the history of the matching old slot, then the
+    rows are copied into the slots."""
+    cx, cy, cz = elem_pos[e, 0], elem_pos[e, 1], elem_pos[e, 2]
+    r = elem_radius[e]
+    n_new = 0
+    n_cand = wc_n[e]
+    n_ent = wall_kind.shape[0] if n_cand < 0 else n_cand
+    q = 0
+    while q < n_ent:
+        q_end = q + 1
+        if n_cand < 0:
+            w = q
+            listed = False
+        else:
+            w = wc_wall[e, q]
+            listed = wc_tri[e, q] >= 0
+            if listed:   # the candidate triangles of one mesh are consecutive
+                while q_end < n_ent and wc_wall[e, q_end] == w:
+                    q_end += 1
+        q0 = q
+        q = q_end
+        kind = wall_kind[w]
+        if kind == WALL_MESH:
+            nc = _mesh_candidates(t, cx, cy, cz, r, tri_start[w], tri_start[w + 1], wc_tri[e],
+                                  q0, q_end, listed, tri_cur, tri_vert, tri_edge, tri_key,
+                                  edge_tris, edge_verts, edge_key, vert_key, vert_tri_start,
+                                  vert_tris, cand_f, cand_i)
+            for k in range(nc):
+                if cand_i[t, k, 3] == 0:
                     continue
                 if n_new >= MAX_WALL_CONTACTS:
                     overflow[e] = 1
-                    continue
-                new_f[t, n_new, 0] = delta
-                new_f[t, n_new, 1], new_f[t, n_new, 2], new_f[t, n_new, 3] = nx, ny, nz
-                new_i[t, n_new, 0] = -(w + 1)
+                    break
+                for c in range(7):
+                    new_f[t, n_new, c] = cand_f[t, k, c]
+                new_i[t, n_new, 0] = cand_i[t, k, 2]
                 new_i[t, n_new, 1] = w
                 n_new += 1
-        b = elem_body[e]
-        for k in range(n_new):
-            delta = new_f[t, k, 0]
-            nx, ny, nz = new_f[t, k, 1], new_f[t, k, 2], new_f[t, k, 3]
-            a = r - 0.5 * delta
-            cpx, cpy, cpz = cx - a * nx, cy - a * ny, cz - a * nz
-            key = new_i[t, k, 0]
-            w = new_i[t, k, 1]
-            h0, h1, h2, h3, r0, r1, r2 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-            for s in range(slot_n[e]):
-                if slot_key[e, s] == key and slot_wall[e, s] == w:
-                    h0, h1, h2, h3 = (slot_hist[e, s, 0], slot_hist[e, s, 1], slot_hist[e, s, 2],
-                                      slot_hist[e, s, 3])
-                    r0, r1, r2 = slot_rhist[e, s, 0], slot_rhist[e, s, 1], slot_rhist[e, s, 2]
-                    break
-            kin = wall_kin[w]
-            sx, sy, sz = cross(kin[3], kin[4], kin[5], cpx - kin[6], cpy - kin[7], cpz - kin[8])
-            sx += kin[0]
-            sy += kin[1]
-            sz += kin[2]
-            ux, uy, uz = _point_velocity(vel_half, w_half, pos, b, cpx, cpy, cpz)
-            vx, vy, vz = _point_velocity(vel_pred, w_pred, pos, b, cpx, cpy, cpz)
-            arm = math.sqrt((cpx - pos[b, 0])**2 + (cpy - pos[b, 1])**2 + (cpz - pos[b, 2])**2)
-            mb = body_mat[b]
-            mw = wall_mat[w]
-            (fx, fy, fz, mx, my, mz, roll_i, roll_j, _,
-             h0, h1, h2, h3, r0, r1, r2) = contact_step(
-                (pair_table[mb, mw, P_ESTAR], pair_table[mb, mw, P_GSTAR],
-                 pair_table[mb, mw, P_BETA], pair_table[mb, mw, P_MUS], pair_table[mb, mw, P_MUR],
-                 pair_table[mb, mw, P_ETA_R]), int(pair_table[mb, mw, P_ROLL]), clip, dt,
-                nx, ny, nz, delta, r, mass[b],
-                _mean_inertia(inertia, b), ux - sx, uy - sy, uz - sz, vx - sx, vy - sy, vz - sz,
-                w_half[b, 0] - kin[3], w_half[b, 1] - kin[4], w_half[b, 2] - kin[5],
-                w_pred[b, 0] - kin[3], w_pred[b, 1] - kin[4], w_pred[b, 2] - kin[5],
-                0.5 * ((w_half[b, 0] + kin[3]) * nx + (w_half[b, 1] + kin[4]) * ny
-                       + (w_half[b, 2] + kin[5]) * nz),
-                (h0, h1, h2, h3), (r0, r1, r2), arm, 0.0)
-            new_f[t, k, 15], new_f[t, k, 16], new_f[t, k, 17], new_f[t, k, 18] = h0, h1, h2, h3
-            new_f[t, k, 19], new_f[t, k, 20], new_f[t, k, 21] = r0, r1, r2
-            new_f[t, k, 4], new_f[t, k, 5], new_f[t, k, 6] = cpx, cpy, cpz
-            new_f[t, k, 7], new_f[t, k, 8], new_f[t, k, 9] = fx, fy, fz
-            new_f[t, k, 10], new_f[t, k, 11], new_f[t, k, 12] = mx, my, mz
-            new_f[t, k, 13] = roll_i
-        for k in range(n_new):
-            slot_key[e, k] = new_i[t, k, 0]
-            slot_wall[e, k] = new_i[t, k, 1]
-            slot_delta[e, k] = new_f[t, k, 0]
-            slot_hist[e, k, 3] = new_f[t, k, 18]
-            for c in range(3):
-                slot_cp[e, k, c] = new_f[t, k, 4 + c]
-                slot_force[e, k, c] = new_f[t, k, 7 + c]
-                slot_torque[e, k, c] = new_f[t, k, 10 + c]
-                slot_hist[e, k, c] = new_f[t, k, 15 + c]
-                slot_rhist[e, k, c] = new_f[t, k, 19 + c]
-            slot_roll[e, k] = new_f[t, k, 13]
-        for k in range(n_new, slot_n[e]):
-            slot_key[e, k] = EMPTY_KEY
-        slot_n[e] = n_new
+        else:
+            if kind == WALL_PLANE:
+                delta, nx, ny, nz = plane_contact(geom_cur[w], cx, cy, cz, r)
+            else:
+                delta, nx, ny, nz = cylinder_contact(geom_cur[w], cx, cy, cz, r)
+            if delta <= 0.0:
+                continue
+            if n_new >= MAX_WALL_CONTACTS:
+                overflow[e] = 1
+                continue
+            new_f[t, n_new, 0] = delta
+            new_f[t, n_new, 1], new_f[t, n_new, 2], new_f[t, n_new, 3] = nx, ny, nz
+            new_i[t, n_new, 0] = -(w + 1)
+            new_i[t, n_new, 1] = w
+            n_new += 1
+    b = elem_body[e]
+    for k in range(n_new):
+        delta = new_f[t, k, 0]
+        nx, ny, nz = new_f[t, k, 1], new_f[t, k, 2], new_f[t, k, 3]
+        key = new_i[t, k, 0]
+        w = new_i[t, k, 1]
+        h0, h1, h2, h3, r0, r1, r2 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        for s in range(slot_n[e]):
+            if slot_key[e, s] == key and slot_wall[e, s] == w:
+                h0, h1, h2, h3 = (slot_hist[e, s, 0], slot_hist[e, s, 1], slot_hist[e, s, 2],
+                                  slot_hist[e, s, 3])
+                r0, r1, r2 = slot_rhist[e, s, 0], slot_rhist[e, s, 1], slot_rhist[e, s, 2]
+                break
+        (cpx, cpy, cpz, fx, fy, fz, mx, my, mz, roll_i,
+         h0, h1, h2, h3, r0, r1, r2) = _wall_contact(
+            b, w, cx, cy, cz, r, delta, nx, ny, nz, (h0, h1, h2, h3), (r0, r1, r2), pos,
+            vel_half, vel_pred, w_half, w_pred, mass, inertia, body_mat, wall_mat, pair_table,
+            wall_kin, clip, dt)
+        new_f[t, k, 15], new_f[t, k, 16], new_f[t, k, 17], new_f[t, k, 18] = h0, h1, h2, h3
+        new_f[t, k, 19], new_f[t, k, 20], new_f[t, k, 21] = r0, r1, r2
+        new_f[t, k, 4], new_f[t, k, 5], new_f[t, k, 6] = cpx, cpy, cpz
+        new_f[t, k, 7], new_f[t, k, 8], new_f[t, k, 9] = fx, fy, fz
+        new_f[t, k, 10], new_f[t, k, 11], new_f[t, k, 12] = mx, my, mz
+        new_f[t, k, 13] = roll_i
+    for k in range(n_new):
+        slot_key[e, k] = new_i[t, k, 0]
+        slot_wall[e, k] = new_i[t, k, 1]
+        slot_delta[e, k] = new_f[t, k, 0]
+        slot_hist[e, k, 3] = new_f[t, k, 18]
+        for c in range(3):
+            slot_cp[e, k, c] = new_f[t, k, 4 + c]
+            slot_force[e, k, c] = new_f[t, k, 7 + c]
+            slot_torque[e, k, c] = new_f[t, k, 10 + c]
+            slot_hist[e, k, c] = new_f[t, k, 15 + c]
+            slot_rhist[e, k, c] = new_f[t, k, 19 + c]
+        slot_roll[e, k] = new_f[t, k, 13]
+    for k in range(n_new, slot_n[e]):
+        slot_key[e, k] = EMPTY_KEY
+    slot_n[e] = n_new
