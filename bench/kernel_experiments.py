@@ -266,7 +266,7 @@ def run(pile: str, repeats: int, settle: int) -> dict:
     # 3. per-pair storage + fixed-order reduction vs direct accumulation
     B, E, P, W, S = sim._tuples()
     (pos, quat, vel, angmom, force, torque, rollb, mass, inertia, body_mat, body_elem_start,
-     vel_pred, w_half, w_pred, omega, omega_dir, acc_b) = B
+     vel_pred, w_half, w_pred, omega, omega_dir) = B
     elem_body, elem_offset, elem_radius, elem_pos, elem_pos_build = E
     (row_start, pair_i, pair_j, hist, rhist, col_start, col_pair, p_force, p_torque, p_cp,
      p_roll, p_delta) = P
@@ -277,12 +277,12 @@ def run(pile: str, repeats: int, settle: int) -> dict:
         return (n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, vel, vel_pred, w_half,
                 w_pred, mass, inertia, body_mat, sim.pair_table, False, dt, False, hist0.copy(),
                 rhist0.copy(), p_force, p_torque, p_cp, p_roll, p_delta)
-    f_r, t_r, r_r, a_r = np.zeros((nb, 3)), np.zeros((nb, 3)), np.zeros(nb), np.zeros((nb, 6))
+    f_r, t_r, r_r = np.zeros((nb, 3)), np.zeros((nb, 3)), np.zeros(nb)
     zero_g = np.zeros(3)
 
     def args_rf():
         return (body_elem_start, pos, mass, zero_g, row_start, col_start, col_pair, p_force, p_torque,
-                p_cp, p_roll, slot_n0, S[5], S[6], S[7], S[8], f_r, t_r, r_r, a_r)
+                p_cp, p_roll, slot_n0, S[5], S[6], S[7], S[8], f_r, t_r, r_r)
     acc2, roll2 = np.zeros((nb, 6)), np.zeros(nb)
 
     def args_acc():

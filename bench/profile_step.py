@@ -96,7 +96,7 @@ def profile_simulation(sim, threads: int, steps: int) -> dict:
     for _ in range(steps):
         B, E, P, W, S = sim._tuples()
         (pos, quat, vel, angmom, force, torque, roll, mass, inertia, body_mat, body_elem_start,
-         vel_pred, w_half, w_pred, omega, omega_dir, acc_b) = B
+         vel_pred, w_half, w_pred, omega, omega_dir) = B
         elem_body, elem_offset, elem_radius, elem_pos, elem_pos_build = E
         (row_start, pair_i, pair_j, hist, rhist, col_start, col_pair, p_force, p_torque, p_cp,
          p_roll, p_delta) = P
@@ -147,7 +147,7 @@ def profile_simulation(sim, threads: int, steps: int) -> dict:
         t1 = pc(); acc["wall_forces"] += t1 - t; t = t1  # noqa: E702
         reduce_forces(body_elem_start, pos, mass, g, row_start, col_start, col_pair,
                          p_force, p_torque, p_cp, p_roll, slot_n, slot_force, slot_torque, slot_cp,
-                         slot_roll, force, torque, roll, acc_b, contact_torques)
+                         slot_roll, force, torque, roll, contact_torques)
         t1 = pc(); acc["reduce_forces"] += t1 - t; t = t1  # noqa: E702
         kick(dt, vel, angmom, quat, force, torque, roll, mass, inertia, omega, omega_dir)
         t1 = pc(); acc["kick"] += t1 - t  # noqa: E702

@@ -164,21 +164,10 @@ def element_positions(pos, quat, elem_body, elem_offset, elem_pos, elem_pos_buil
     return n_far
 
 
-@kernel
-def _add_contact(b, pos, fx, fy, fz, cx, cy, cz, acc):
-    tx, ty, tz = cross(cx - pos[b, 0], cy - pos[b, 1], cz - pos[b, 2], fx, fy, fz)
-    acc[0] += fx
-    acc[1] += fy
-    acc[2] += fz
-    acc[3] += tx
-    acc[4] += ty
-    acc[5] += tz
-
-
 @kernel(parallel=True)
 def reduce_forces(body_elem_start, pos, mass, gravity, row_start, col_start, col_pair,
                   pair_force, pair_torque, pair_cp, pair_roll, slot_n, slot_force, slot_torque,
-                  slot_cp, slot_roll, force, torque, roll, acc, contact_torques=True):
+                  slot_cp, slot_roll, force, torque, roll, contact_torques=True):
     """Sum contact forces and torques (about the centre of mass) onto each body,
     in a fixed order: element by element, its pair rows, its pair columns, its wall slots.
 
@@ -189,9 +178,8 @@ def reduce_forces(body_elem_start, pos, mass, gravity, row_start, col_start, col
     −0.0 under round-to-nearest, and s + (±0.0) = s for every other s.
 
     Each contact adds F and (x_c − x_b) × F, then its own torque M (epsd rolling), to
-    the running sums; the sums are kept in local variables (registers) and written to
-    ``acc[b]`` at the end — the same additions in the same order as accumulating in
-    ``acc[b]`` itself, without a store and reload per addition.  Loop bounds and
+    the running sums, kept in local variables (registers); force[b] is their force
+    sum plus m_b g, torque[b] their torque sum.  Loop bounds and
     pair indices are unsigned (``np.uint64``) so that Numba omits the negative-index
     wrap-around from every access (same indices, same additions).
     """
@@ -251,8 +239,6 @@ def reduce_forces(body_elem_start, pos, mass, gravity, row_start, col_start, col
                     a4 += slot_torque[e, s, 1]
                     a5 += slot_torque[e, s, 2]
                 r += slot_roll[e, s]
-        acc[b, 0], acc[b, 1], acc[b, 2] = a0, a1, a2
-        acc[b, 3], acc[b, 4], acc[b, 5] = a3, a4, a5
         force[b, 0] = a0 + mass[b] * gravity[0]
         force[b, 1] = a1 + mass[b] * gravity[1]
         force[b, 2] = a2 + mass[b] * gravity[2]

@@ -179,7 +179,6 @@ class Simulation:
         self.force, self.torque, self.omega = z3(nb), z3(nb), z3(nb)
         self.vel_pred, self.w_half, self.w_pred, self._omega_dir = z3(nb), z3(nb), z3(nb), z3(nb)
         self.roll = np.zeros(nb)
-        self._acc = np.zeros((nb, 6))
         for arr, what in ((self.pos, "position"), (self.vel, "velocity"), (self.angmom, "angular velocity")):
             if not np.all(np.isfinite(arr)):
                 raise ValueError(f"body {int(np.where(~np.isfinite(arr))[0][0])}: {what} is not finite")
@@ -221,7 +220,7 @@ class Simulation:
     def _tuples(self):
         B = (self.pos, self.quat, self.vel, self.angmom, self.force, self.torque, self.roll,
              self.mass, self.inertia, self.body_mat, self.body_elem_start, self.vel_pred,
-             self.w_half, self.w_pred, self.omega, self._omega_dir, self._acc)
+             self.w_half, self.w_pred, self.omega, self._omega_dir)
         E = (self.elem_body, self.elem_offset, self.elem_radius, self.elem_pos, self.elem_pos_build)
         P = (self.row_start, self.pair_i, self.pair_j, self.pair_hist, self.pair_rhist,
              self.col_start, self.col_pair, self.pair_force, self.pair_torque, self.pair_cp,

@@ -32,7 +32,7 @@ DONE, NEEDS_CAPACITY = 0, 1
 def compute_forces(dt, gravity, clip, pair_table, n_pairs, B, E, P, W, S):
     """Steps 4–5: contact forces and their per-body sums (dt = 0: no history increment)."""
     (pos, quat, vel, angmom, force, torque, roll, mass, inertia, body_mat, body_elem_start,
-     vel_pred, w_half, w_pred, omega, omega_dir, acc) = B
+     vel_pred, w_half, w_pred, omega, omega_dir) = B
     elem_body, elem_offset, elem_radius, elem_pos, elem_pos_build = E
     (row_start, pair_i, pair_j, hist, rhist, col_start, col_pair, p_force, p_torque, p_cp,
      p_roll, p_delta) = P
@@ -53,7 +53,7 @@ def compute_forces(dt, gravity, clip, pair_table, n_pairs, B, E, P, W, S):
                 cand_i, new_f, new_i, overflow, wc_n, wc_wall, wc_tri)
     reduce_forces(body_elem_start, pos, mass, gravity, row_start, col_start, col_pair,
                   p_force, p_torque, p_cp, p_roll, slot_n, slot_force, slot_torque, slot_cp,
-                  slot_roll, force, torque, roll, acc, contact_torques)
+                  slot_roll, force, torque, roll, contact_torques)
 
 
 @kernel
@@ -77,7 +77,7 @@ def advance(n_steps, resume, dt, clock, gravity, clip, skin, pair_table, counter
     writes that body's probe into the next row of ``trace`` (engine/probe.py; at least
     ``n_steps`` rows).  Returns (steps done, status)."""
     (pos, quat, vel, angmom, force, torque, roll, mass, inertia, body_mat, body_elem_start,
-     vel_pred, w_half, w_pred, omega, omega_dir, acc) = B
+     vel_pred, w_half, w_pred, omega, omega_dir) = B
     elem_body, elem_offset, elem_radius, elem_pos, elem_pos_build = E
     (row_start, pair_i, pair_j, hist, rhist, col_start, col_pair, p_force, p_torque, p_cp,
      p_roll, p_delta) = P

@@ -57,7 +57,7 @@ def _scene(seed):
 def _wall_call(sim, S):
     B, E, P, W, _ = sim._tuples()
     (pos, quat, vel, angmom, force, torque, roll, mass, inertia, body_mat, body_elem_start,
-     vel_pred, w_half, w_pred, omega, omega_dir, acc) = B
+     vel_pred, w_half, w_pred, omega, omega_dir) = B
     elem_body, elem_offset, elem_radius, elem_pos, elem_pos_build = E
     (kind, wmat, geom_ref, motion, tri_start, tri_ref, tri_vert, tri_edge, tri_key, edge_tris,
      edge_verts, edge_key, vert_key, vert_tri_start, vert_tris, geom_cur, kin, tri_cur) = W
