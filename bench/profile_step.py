@@ -139,8 +139,8 @@ def profile_simulation(sim, threads: int, steps: int) -> dict:
                        contact_torques, hist, rhist, p_force, p_torque, p_cp, p_roll, p_delta)
         t1 = pc(); acc["pair_forces"] += t1 - t; t = t1  # noqa: E702
         wall_forces(elem_pos, elem_radius, elem_body, pos, vel, vel_pred, w_half, w_pred, mass,
-                       inertia, body_mat, table, clip, dt, kind, wmat, geom_cur, kin, tri_start,
-                       tri_cur, tri_vert, tri_edge, tri_key, edge_tris, edge_verts, edge_key,
+                       inertia, body_mat, table, clip, dt, contact_torques, kind, wmat, geom_cur,
+                       kin, tri_start, tri_cur, tri_vert, tri_edge, tri_key, edge_tris, edge_verts, edge_key,
                        vert_key, vert_tri_start, vert_tris, slot_n, slot_key, slot_wall, slot_hist,
                        slot_rhist, slot_force, slot_torque, slot_cp, slot_roll, slot_delta,
                        cand_f, cand_i, new_f, new_i, overflow, wc_n, wc_wall, wc_tri)

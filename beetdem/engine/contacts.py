@@ -341,7 +341,7 @@ def _whole_walls_only(e, n_cand, wall_kind, wc_wall):
 
 @kernel(parallel=True)
 def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_half, w_pred,
-                mass, inertia, body_mat, pair_table, clip, dt,
+                mass, inertia, body_mat, pair_table, clip, dt, contact_torques,
                 wall_kind, wall_mat, geom_cur, wall_kin, tri_start, tri_cur, tri_vert, tri_edge,
                 tri_key, edge_tris, edge_verts, edge_key, vert_key, vert_tri_start, vert_tris,
                 slot_n, slot_key, slot_wall, slot_hist, slot_rhist, slot_force, slot_torque,
@@ -357,7 +357,9 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
     copies its old slots' keys and histories into the thread's scratch row of cand_i /
     cand_f, then writes each contact straight into its new slot; any other element goes
     through :func:`_element_wall_slots`.  Both give the same contacts, in the same order,
-    with the same history.  cand_f, cand_i, new_f, new_i are scratch rows of the
+    with the same history.  With ``contact_torques`` False (no epsd interaction: see
+    :func:`pair_forces`) the first path neither reads nor writes the slots' rolling
+    history and torque, which then stay +0.0 and are read by nobody.  cand_f, cand_i, new_f, new_i are scratch rows of the
     executing thread (``get_thread_id()``; at least as many rows as Numba threads), so
     that they stay in cache; every entry read is written first for the same element.
     """
@@ -384,8 +386,9 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
             cand_i[t, s, 1] = slot_wall[e, s]
             for c in range(4):
                 cand_f[t, s, c] = slot_hist[e, s, c]
-            for c in range(3):
-                cand_f[t, s, 4 + c] = slot_rhist[e, s, c]
+            if contact_torques:
+                for c in range(3):
+                    cand_f[t, s, 4 + c] = slot_rhist[e, s, c]
         b = elem_body[e]
         n_new = 0
         for q in range(n_cand):
@@ -404,7 +407,8 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
             for s in range(n_old):
                 if cand_i[t, s, 0] == key and cand_i[t, s, 1] == w:
                     h0, h1, h2, h3 = cand_f[t, s, 0], cand_f[t, s, 1], cand_f[t, s, 2], cand_f[t, s, 3]
-                    r0, r1, r2 = cand_f[t, s, 4], cand_f[t, s, 5], cand_f[t, s, 6]
+                    if contact_torques:
+                        r0, r1, r2 = cand_f[t, s, 4], cand_f[t, s, 5], cand_f[t, s, 6]
                     break
             (cpx, cpy, cpz, fx, fy, fz, mx, my, mz, roll_i,
              h0, h1, h2, h3, r0, r1, r2) = _wall_contact(
@@ -417,10 +421,11 @@ def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_hal
             slot_delta[e, k] = delta
             slot_hist[e, k, 0], slot_hist[e, k, 1], slot_hist[e, k, 2] = h0, h1, h2
             slot_hist[e, k, 3] = h3
-            slot_rhist[e, k, 0], slot_rhist[e, k, 1], slot_rhist[e, k, 2] = r0, r1, r2
             slot_cp[e, k, 0], slot_cp[e, k, 1], slot_cp[e, k, 2] = cpx, cpy, cpz
             slot_force[e, k, 0], slot_force[e, k, 1], slot_force[e, k, 2] = fx, fy, fz
-            slot_torque[e, k, 0], slot_torque[e, k, 1], slot_torque[e, k, 2] = mx, my, mz
+            if contact_torques:
+                slot_rhist[e, k, 0], slot_rhist[e, k, 1], slot_rhist[e, k, 2] = r0, r1, r2
+                slot_torque[e, k, 0], slot_torque[e, k, 1], slot_torque[e, k, 2] = mx, my, mz
             slot_roll[e, k] = roll_i
             n_new += 1
         for k in range(n_new, n_old):

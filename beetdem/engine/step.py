@@ -46,7 +46,7 @@ def compute_forces(dt, gravity, clip, pair_table, n_pairs, B, E, P, W, S):
                 w_half, w_pred, mass, inertia, body_mat, pair_table, clip, dt, contact_torques,
                 hist, rhist, p_force, p_torque, p_cp, p_roll, p_delta)
     wall_forces(elem_pos, elem_radius, elem_body, pos, vel, vel_pred, w_half, w_pred, mass,
-                inertia, body_mat, pair_table, clip, dt, kind, wmat, geom_cur, kin, tri_start,
+                inertia, body_mat, pair_table, clip, dt, contact_torques, kind, wmat, geom_cur, kin, tri_start,
                 tri_cur, tri_vert, tri_edge, tri_key, edge_tris, edge_verts, edge_key, vert_key,
                 vert_tri_start, vert_tris, slot_n, slot_key, slot_wall, slot_hist, slot_rhist,
                 slot_force, slot_torque, slot_cp, slot_roll, slot_delta, cand_f,

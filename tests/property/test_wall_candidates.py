@@ -18,6 +18,7 @@ from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 from beetdem.engine import contacts as _c
+from beetdem.engine.step import _any_epsd
 from beetdem.engine.walls import CylinderWall, MeshWall, Motion, PlaneWall, rectangle
 from tests.property.property_scenes import build_scene, cross_clump, sphere
 
@@ -62,7 +63,8 @@ def _wall_call(sim, S):
     (kind, wmat, geom_ref, motion, tri_start, tri_ref, tri_vert, tri_edge, tri_key, edge_tris,
      edge_verts, edge_key, vert_key, vert_tri_start, vert_tris, geom_cur, kin, tri_cur) = W
     _c.wall_forces(elem_pos, elem_radius, elem_body, pos, vel, vel_pred, w_half, w_pred, mass,
-                   inertia, body_mat, sim.pair_table, sim.clip_normal, sim.dt, kind, wmat, geom_cur,
+                   inertia, body_mat, sim.pair_table, sim.clip_normal, sim.dt,
+                   bool(_any_epsd(sim.pair_table)), kind, wmat, geom_cur,
                    kin, tri_start, tri_cur, tri_vert, tri_edge, tri_key, edge_tris, edge_verts,
                    edge_key, vert_key, vert_tri_start, vert_tris, *S[:18])
     return S
