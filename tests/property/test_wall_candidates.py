@@ -125,7 +125,7 @@ def test_a_wall_set_moving_during_the_run_keeps_complete_lists(seed):
     full = list(copy.deepcopy(S))
     full[15][:] = -1
     full = _wall_call(sim, full)
-    for a, b in zip(listed[:11], full[:11]):
+    for a, b in zip(listed[:10], full[:10]):         # slot_n … slot_delta (not the scratch rows)
         np.testing.assert_array_equal(a, b)
     assert (sim.slot_wall[sim.slot_n > 0] == press).any(), "the press must touch a sphere"
 
