@@ -339,114 +339,39 @@ def _whole_walls_only(e, n_cand, wall_kind, wc_wall):
     return True
 
 
-@kernel(parallel=True)
-def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_half, w_pred,
-                mass, inertia, body_mat, pair_table, clip, dt, contact_torques,
-                wall_kind, wall_mat, geom_cur, wall_kin, tri_start, tri_cur, tri_vert, tri_edge,
-                tri_key, edge_tris, edge_verts, edge_key, vert_key, vert_tri_start, vert_tris,
-                slot_n, slot_key, slot_wall, slot_hist, slot_rhist, slot_force, slot_torque,
-                slot_cp, slot_roll, slot_delta, cand_f, cand_i, new_f, new_i,
-                overflow, wc_n, wc_wall, wc_tri):
-    """Element–wall contacts of every element (force on the element), slot by slot.
-
-    Only the element's wall candidates (:mod:`beetdem.engine.wall_candidates`) are
-    tested: whole walls, or a mesh's candidate triangles; wc_n[e] < 0 means every
-    wall in full.
-
-    An element whose candidates are planes and cylinders only (:func:`_whole_walls_only`)
-    copies its old slots' keys and histories into the thread's scratch row of cand_i /
-    cand_f, then writes each contact straight into its new slot; any other element goes
-    through :func:`_element_wall_slots`.  Both give the same contacts, in the same order,
-    with the same history.  With ``contact_torques`` False (no epsd interaction: see
-    :func:`pair_forces`) the first path neither reads nor writes the slots' rolling
-    history and torque, which then stay +0.0 and are read by nobody.  cand_f, cand_i, new_f, new_i are scratch rows of the
-    executing thread (``get_thread_id()``; at least as many rows as Numba threads), so
-    that they stay in cache; every entry read is written first for the same element.
-    """
-    for e in prange(elem_pos.shape[0]):
-        n_cand = wc_n[e]
-        n_old = slot_n[e]
-        if n_cand == 0 and n_old == 0:
-            continue   # no wall candidate and no slot to clear (most elements): nothing to do
-        t = get_thread_id()
-        if not _whole_walls_only(e, n_cand, wall_kind, wc_wall):
-            _element_wall_slots(e, t, elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred,
-                                w_half, w_pred, mass, inertia, body_mat, pair_table, clip, dt,
-                                wall_kind, wall_mat, geom_cur, wall_kin, tri_start, tri_cur,
-                                tri_vert, tri_edge, tri_key, edge_tris, edge_verts, edge_key,
-                                vert_key, vert_tri_start, vert_tris, slot_n, slot_key, slot_wall,
-                                slot_hist, slot_rhist, slot_force, slot_torque, slot_cp,
-                                slot_roll, slot_delta, cand_f, cand_i, new_f, new_i, overflow,
-                                wc_n, wc_wall, wc_tri)
+@kernel(inline=True)
+def _whole_wall_detect(e, t, cx, cy, cz, r, n_cand, wall_kind, geom_cur, new_f, new_i, overflow,
+                       wc_wall):
+    """Contacts of element e (centre c, radius r [m]) with its n_cand candidate planes and
+    cylinders: (δ, n) to new_f[t, k, 0:4], (key, wall) to new_i[t, k]; returns their number."""
+    n_new = 0
+    for q in range(n_cand):
+        w = wc_wall[e, q]
+        if wall_kind[w] == WALL_PLANE:
+            delta, nx, ny, nz = plane_contact(geom_cur[w], cx, cy, cz, r)
+        else:
+            delta, nx, ny, nz = cylinder_contact(geom_cur[w], cx, cy, cz, r)
+        if delta <= 0.0:
             continue
-        cx, cy, cz = elem_pos[e, 0], elem_pos[e, 1], elem_pos[e, 2]
-        r = elem_radius[e]
-        for s in range(n_old):
-            cand_i[t, s, 0] = slot_key[e, s]
-            cand_i[t, s, 1] = slot_wall[e, s]
-            for c in range(4):
-                cand_f[t, s, c] = slot_hist[e, s, c]
-            if contact_torques:
-                for c in range(3):
-                    cand_f[t, s, 4 + c] = slot_rhist[e, s, c]
-        b = elem_body[e]
-        n_new = 0
-        for q in range(n_cand):
-            w = wc_wall[e, q]
-            if wall_kind[w] == WALL_PLANE:
-                delta, nx, ny, nz = plane_contact(geom_cur[w], cx, cy, cz, r)
-            else:
-                delta, nx, ny, nz = cylinder_contact(geom_cur[w], cx, cy, cz, r)
-            if delta <= 0.0:
-                continue
-            if n_new >= MAX_WALL_CONTACTS:
-                overflow[e] = 1
-                continue
-            key = -(w + 1)
-            h0, h1, h2, h3, r0, r1, r2 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-            for s in range(n_old):
-                if cand_i[t, s, 0] == key and cand_i[t, s, 1] == w:
-                    h0, h1, h2, h3 = cand_f[t, s, 0], cand_f[t, s, 1], cand_f[t, s, 2], cand_f[t, s, 3]
-                    if contact_torques:
-                        r0, r1, r2 = cand_f[t, s, 4], cand_f[t, s, 5], cand_f[t, s, 6]
-                    break
-            (cpx, cpy, cpz, fx, fy, fz, mx, my, mz, roll_i,
-             h0, h1, h2, h3, r0, r1, r2) = _wall_contact(
-                b, w, cx, cy, cz, r, delta, nx, ny, nz, (h0, h1, h2, h3), (r0, r1, r2), pos,
-                vel_half, vel_pred, w_half, w_pred, mass, inertia, body_mat, wall_mat,
-                pair_table, wall_kin, clip, dt)
-            k = n_new
-            slot_key[e, k] = key
-            slot_wall[e, k] = w
-            slot_delta[e, k] = delta
-            slot_hist[e, k, 0], slot_hist[e, k, 1], slot_hist[e, k, 2] = h0, h1, h2
-            slot_hist[e, k, 3] = h3
-            slot_cp[e, k, 0], slot_cp[e, k, 1], slot_cp[e, k, 2] = cpx, cpy, cpz
-            slot_force[e, k, 0], slot_force[e, k, 1], slot_force[e, k, 2] = fx, fy, fz
-            if contact_torques:
-                slot_rhist[e, k, 0], slot_rhist[e, k, 1], slot_rhist[e, k, 2] = r0, r1, r2
-                slot_torque[e, k, 0], slot_torque[e, k, 1], slot_torque[e, k, 2] = mx, my, mz
-            slot_roll[e, k] = roll_i
-            n_new += 1
-        for k in range(n_new, n_old):
-            slot_key[e, k] = EMPTY_KEY
-        slot_n[e] = n_new
+        if n_new >= MAX_WALL_CONTACTS:
+            overflow[e] = 1
+            continue
+        new_f[t, n_new, 0] = delta
+        new_f[t, n_new, 1], new_f[t, n_new, 2], new_f[t, n_new, 3] = nx, ny, nz
+        new_i[t, n_new, 0] = -(w + 1)
+        new_i[t, n_new, 1] = w
+        n_new += 1
+    return n_new
 
 
 @kernel
-def _element_wall_slots(e, t, elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_half,
-                        w_pred, mass, inertia, body_mat, pair_table, clip, dt,
-                        wall_kind, wall_mat, geom_cur, wall_kin, tri_start, tri_cur, tri_vert,
-                        tri_edge, tri_key, edge_tris, edge_verts, edge_key, vert_key,
-                        vert_tri_start, vert_tris, slot_n, slot_key, slot_wall, slot_hist,
-                        slot_rhist, slot_force, slot_torque, slot_cp, slot_roll, slot_delta,
-                        cand_f, cand_i, new_f, new_i, overflow, wc_n, wc_wall, wc_tri):
-    """The wall contacts of element e against any walls (mesh triangles included), ``t``
-    being the executing thread's scratch row: every contact found is staged in new_f[t] /
-    new_i[t], its law evaluated there with the history of the matching old slot, then the
-    rows are copied into the slots."""
-    cx, cy, cz = elem_pos[e, 0], elem_pos[e, 1], elem_pos[e, 2]
-    r = elem_radius[e]
+def _element_wall_detect(e, t, cx, cy, cz, r, wall_kind, geom_cur, tri_start, tri_cur, tri_vert,
+                         tri_edge, tri_key, edge_tris, edge_verts, edge_key, vert_key,
+                         vert_tri_start, vert_tris, cand_f, cand_i, new_f, new_i, overflow, wc_n,
+                         wc_wall, wc_tri):
+    """Contacts of element e with any walls (mesh triangles through :func:`_mesh_candidates`,
+    which uses the thread's cand_f / cand_i rows): written as in
+    :func:`_whole_wall_detect` (a mesh contact's key is its feature's); returns their number."""
     n_new = 0
     n_cand = wc_n[e]
     n_ent = wall_kind.shape[0] if n_cand < 0 else n_cand
@@ -496,42 +421,88 @@ def _element_wall_slots(e, t, elem_pos, elem_radius, elem_body, pos, vel_half, v
             new_i[t, n_new, 0] = -(w + 1)
             new_i[t, n_new, 1] = w
             n_new += 1
-    b = elem_body[e]
-    for k in range(n_new):
-        delta = new_f[t, k, 0]
-        nx, ny, nz = new_f[t, k, 1], new_f[t, k, 2], new_f[t, k, 3]
-        key = new_i[t, k, 0]
-        w = new_i[t, k, 1]
-        h0, h1, h2, h3, r0, r1, r2 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-        for s in range(slot_n[e]):
-            if slot_key[e, s] == key and slot_wall[e, s] == w:
-                h0, h1, h2, h3 = (slot_hist[e, s, 0], slot_hist[e, s, 1], slot_hist[e, s, 2],
-                                  slot_hist[e, s, 3])
-                r0, r1, r2 = slot_rhist[e, s, 0], slot_rhist[e, s, 1], slot_rhist[e, s, 2]
-                break
-        (cpx, cpy, cpz, fx, fy, fz, mx, my, mz, roll_i,
-         h0, h1, h2, h3, r0, r1, r2) = _wall_contact(
-            b, w, cx, cy, cz, r, delta, nx, ny, nz, (h0, h1, h2, h3), (r0, r1, r2), pos,
-            vel_half, vel_pred, w_half, w_pred, mass, inertia, body_mat, wall_mat, pair_table,
-            wall_kin, clip, dt)
-        new_f[t, k, 15], new_f[t, k, 16], new_f[t, k, 17], new_f[t, k, 18] = h0, h1, h2, h3
-        new_f[t, k, 19], new_f[t, k, 20], new_f[t, k, 21] = r0, r1, r2
-        new_f[t, k, 4], new_f[t, k, 5], new_f[t, k, 6] = cpx, cpy, cpz
-        new_f[t, k, 7], new_f[t, k, 8], new_f[t, k, 9] = fx, fy, fz
-        new_f[t, k, 10], new_f[t, k, 11], new_f[t, k, 12] = mx, my, mz
-        new_f[t, k, 13] = roll_i
-    for k in range(n_new):
-        slot_key[e, k] = new_i[t, k, 0]
-        slot_wall[e, k] = new_i[t, k, 1]
-        slot_delta[e, k] = new_f[t, k, 0]
-        slot_hist[e, k, 3] = new_f[t, k, 18]
-        for c in range(3):
-            slot_cp[e, k, c] = new_f[t, k, 4 + c]
-            slot_force[e, k, c] = new_f[t, k, 7 + c]
-            slot_torque[e, k, c] = new_f[t, k, 10 + c]
-            slot_hist[e, k, c] = new_f[t, k, 15 + c]
-            slot_rhist[e, k, c] = new_f[t, k, 19 + c]
-        slot_roll[e, k] = new_f[t, k, 13]
-    for k in range(n_new, slot_n[e]):
-        slot_key[e, k] = EMPTY_KEY
-    slot_n[e] = n_new
+    return n_new
+
+
+@kernel(parallel=True)
+def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_half, w_pred,
+                mass, inertia, body_mat, pair_table, clip, dt, contact_torques,
+                wall_kind, wall_mat, geom_cur, wall_kin, tri_start, tri_cur, tri_vert, tri_edge,
+                tri_key, edge_tris, edge_verts, edge_key, vert_key, vert_tri_start, vert_tris,
+                slot_n, slot_key, slot_wall, slot_hist, slot_rhist, slot_force, slot_torque,
+                slot_cp, slot_roll, slot_delta, cand_f, cand_i, new_f, new_i,
+                overflow, wc_n, wc_wall, wc_tri):
+    """Element–wall contacts of every element (force on the element), slot by slot.
+
+    Only the element's wall candidates (:mod:`beetdem.engine.wall_candidates`) are
+    tested: whole walls, or a mesh's candidate triangles; wc_n[e] < 0 means every
+    wall in full.  The contacts found (:func:`_whole_wall_detect` when the candidates are
+    planes and cylinders only — it need not read ``wc_tri`` — else
+    :func:`_element_wall_detect`) are staged as (δ, n, key, wall) in the thread's new_f /
+    new_i row; the old slots' keys and histories are then copied to its cand_i / cand_f
+    row, and each contact's law (:func:`_wall_contact`, with the history of the old slot of
+    the same key and wall) is written straight into its new slot.  With ``contact_torques``
+    False (no epsd interaction: see :func:`pair_forces`) the slots' rolling history and
+    torque are neither read nor written: they stay +0.0 and are read by nobody.
+
+    cand_f, cand_i, new_f, new_i are scratch rows of the executing thread
+    (``get_thread_id()``; at least as many rows as Numba threads), so that they stay in
+    cache; every entry read is written first for the same element.
+    """
+    for e in prange(elem_pos.shape[0]):
+        n_cand = wc_n[e]
+        n_old = slot_n[e]
+        if n_cand == 0 and n_old == 0:
+            continue   # no wall candidate and no slot to clear (most elements): nothing to do
+        t = get_thread_id()
+        cx, cy, cz = elem_pos[e, 0], elem_pos[e, 1], elem_pos[e, 2]
+        r = elem_radius[e]
+        if _whole_walls_only(e, n_cand, wall_kind, wc_wall):
+            n_new = _whole_wall_detect(e, t, cx, cy, cz, r, n_cand, wall_kind, geom_cur, new_f,
+                                       new_i, overflow, wc_wall)
+        else:
+            n_new = _element_wall_detect(e, t, cx, cy, cz, r, wall_kind, geom_cur, tri_start,
+                                         tri_cur, tri_vert, tri_edge, tri_key, edge_tris,
+                                         edge_verts, edge_key, vert_key, vert_tri_start,
+                                         vert_tris, cand_f, cand_i, new_f, new_i, overflow, wc_n,
+                                         wc_wall, wc_tri)
+        for s in range(n_old):
+            cand_i[t, s, 0] = slot_key[e, s]
+            cand_i[t, s, 1] = slot_wall[e, s]
+            for c in range(4):
+                cand_f[t, s, c] = slot_hist[e, s, c]
+            if contact_torques:
+                for c in range(3):
+                    cand_f[t, s, 4 + c] = slot_rhist[e, s, c]
+        b = elem_body[e]
+        for k in range(n_new):
+            delta = new_f[t, k, 0]
+            nx, ny, nz = new_f[t, k, 1], new_f[t, k, 2], new_f[t, k, 3]
+            key = new_i[t, k, 0]
+            w = new_i[t, k, 1]
+            h0, h1, h2, h3, r0, r1, r2 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            for s in range(n_old):
+                if cand_i[t, s, 0] == key and cand_i[t, s, 1] == w:
+                    h0, h1, h2, h3 = cand_f[t, s, 0], cand_f[t, s, 1], cand_f[t, s, 2], cand_f[t, s, 3]
+                    if contact_torques:
+                        r0, r1, r2 = cand_f[t, s, 4], cand_f[t, s, 5], cand_f[t, s, 6]
+                    break
+            (cpx, cpy, cpz, fx, fy, fz, mx, my, mz, roll_i,
+             h0, h1, h2, h3, r0, r1, r2) = _wall_contact(
+                b, w, cx, cy, cz, r, delta, nx, ny, nz, (h0, h1, h2, h3), (r0, r1, r2), pos,
+                vel_half, vel_pred, w_half, w_pred, mass, inertia, body_mat, wall_mat,
+                pair_table, wall_kin, clip, dt)
+            slot_key[e, k] = key
+            slot_wall[e, k] = w
+            slot_delta[e, k] = delta
+            slot_hist[e, k, 0], slot_hist[e, k, 1], slot_hist[e, k, 2] = h0, h1, h2
+            slot_hist[e, k, 3] = h3
+            slot_cp[e, k, 0], slot_cp[e, k, 1], slot_cp[e, k, 2] = cpx, cpy, cpz
+            slot_force[e, k, 0], slot_force[e, k, 1], slot_force[e, k, 2] = fx, fy, fz
+            if contact_torques:
+                slot_rhist[e, k, 0], slot_rhist[e, k, 1], slot_rhist[e, k, 2] = r0, r1, r2
+                slot_torque[e, k, 0], slot_torque[e, k, 1], slot_torque[e, k, 2] = mx, my, mz
+            slot_roll[e, k] = roll_i
+        for k in range(n_new, n_old):
+            slot_key[e, k] = EMPTY_KEY
+        slot_n[e] = n_new
