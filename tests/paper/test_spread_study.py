@@ -116,3 +116,14 @@ def _study_speed(spread, name, speed_mm_s):
     assert len(g) > 0 and set(g.lift_speed_mm_s) == {speed_mm_s}, name
     assert set(g.n_beets) == {1000} and set(g.cylinder_radius_mm) == {714.0}
     return g
+
+
+def test_at_1000_beets_halving_50_mm_s_changes_nothing_detectable(spread):
+    """Declared: 25 against 50 mm/s, seeds 0–2, by |Δ| < max(0.5°, 2·SE_Δ).  Measured 40.88 against
+    40.31° (Δ +0.56°, 2·SE_Δ 1.11°; paired +0.56 ± 0.75°): 0.5° itself is not resolved."""
+    slow = _study_speed(spread, "similar-1000-lift25", 25.0)
+    ref = _study(spread, "similar-1000")
+    ref = ref[ref.seed.isin(slow.seed)]
+    assert list(slow.seed) == list(ref.seed) == [0, 1, 2]
+    se = np.hypot(slow.angle_deg.std() / np.sqrt(3), ref.angle_deg.std() / np.sqrt(3))
+    assert abs(slow.angle_deg.mean() - ref.angle_deg.mean()) < max(0.5, 2.0 * se)
