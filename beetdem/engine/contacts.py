@@ -340,27 +340,36 @@ def _whole_walls_only(e, n_cand, wall_kind, wc_wall):
 
 
 @kernel(inline=True)
+def _stage_whole_wall(e, t, w, cx, cy, cz, r, wall_kind, geom_cur, new_f, new_i, overflow, n_new):
+    """Contact of element e (centre c, radius r [m]) with the plane or cylinder w, staged as
+    (δ, n) in new_f[t, n_new, 0:4] and (key −(w + 1), wall) in new_i[t, n_new]; returns the
+    new number of staged contacts (n_new without a contact or when the row is full, which
+    flags ``overflow[e]``)."""
+    if wall_kind[w] == WALL_PLANE:
+        delta, nx, ny, nz = plane_contact(geom_cur[w], cx, cy, cz, r)
+    else:
+        delta, nx, ny, nz = cylinder_contact(geom_cur[w], cx, cy, cz, r)
+    if delta <= 0.0:
+        return n_new
+    if n_new >= MAX_WALL_CONTACTS:
+        overflow[e] = 1
+        return n_new
+    new_f[t, n_new, 0] = delta
+    new_f[t, n_new, 1], new_f[t, n_new, 2], new_f[t, n_new, 3] = nx, ny, nz
+    new_i[t, n_new, 0] = -(w + 1)
+    new_i[t, n_new, 1] = w
+    return n_new + 1
+
+
+@kernel(inline=True)
 def _whole_wall_detect(e, t, cx, cy, cz, r, n_cand, wall_kind, geom_cur, new_f, new_i, overflow,
                        wc_wall):
     """Contacts of element e (centre c, radius r [m]) with its n_cand candidate planes and
     cylinders: (δ, n) to new_f[t, k, 0:4], (key, wall) to new_i[t, k]; returns their number."""
     n_new = 0
     for q in range(n_cand):
-        w = wc_wall[e, q]
-        if wall_kind[w] == WALL_PLANE:
-            delta, nx, ny, nz = plane_contact(geom_cur[w], cx, cy, cz, r)
-        else:
-            delta, nx, ny, nz = cylinder_contact(geom_cur[w], cx, cy, cz, r)
-        if delta <= 0.0:
-            continue
-        if n_new >= MAX_WALL_CONTACTS:
-            overflow[e] = 1
-            continue
-        new_f[t, n_new, 0] = delta
-        new_f[t, n_new, 1], new_f[t, n_new, 2], new_f[t, n_new, 3] = nx, ny, nz
-        new_i[t, n_new, 0] = -(w + 1)
-        new_i[t, n_new, 1] = w
-        n_new += 1
+        n_new = _stage_whole_wall(e, t, wc_wall[e, q], cx, cy, cz, r, wall_kind, geom_cur, new_f,
+                                  new_i, overflow, n_new)
     return n_new
 
 
@@ -407,20 +416,8 @@ def _element_wall_detect(e, t, cx, cy, cz, r, wall_kind, geom_cur, tri_start, tr
                 new_i[t, n_new, 1] = w
                 n_new += 1
         else:
-            if kind == WALL_PLANE:
-                delta, nx, ny, nz = plane_contact(geom_cur[w], cx, cy, cz, r)
-            else:
-                delta, nx, ny, nz = cylinder_contact(geom_cur[w], cx, cy, cz, r)
-            if delta <= 0.0:
-                continue
-            if n_new >= MAX_WALL_CONTACTS:
-                overflow[e] = 1
-                continue
-            new_f[t, n_new, 0] = delta
-            new_f[t, n_new, 1], new_f[t, n_new, 2], new_f[t, n_new, 3] = nx, ny, nz
-            new_i[t, n_new, 0] = -(w + 1)
-            new_i[t, n_new, 1] = w
-            n_new += 1
+            n_new = _stage_whole_wall(e, t, w, cx, cy, cz, r, wall_kind, geom_cur, new_f, new_i,
+                                      overflow, n_new)
     return n_new
 
 
