@@ -84,3 +84,23 @@ def result_path(stem: str, when: _dt.datetime | None = None) -> str:
     if os.path.exists(path):
         path = os.path.join(RESULTS_DIR, f"{stem}_{when:%Y-%m-%d_%H%M%S}.json")
     return path
+
+
+def rerun_with_fresh_cache(script: str, argv: list, flag: str, workdir: str | None, prefix: str,
+                           extra_env: dict | None = None) -> int:
+    """Run ``script`` again as a child process with an empty ``NUMBA_CACHE_DIR`` (so that Numba
+    compiles afresh and its code can be mapped for ``perf``), the environment variable ``flag``
+    set to "1" (the child runs the work itself) and ``--workdir`` added when none was given;
+    the cache is removed afterwards.  Returns the child's exit code."""
+    import sys
+    import tempfile
+
+    cache = tempfile.mkdtemp(prefix=f"{prefix}-cache-")
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache, **{flag: "1"}, **(extra_env or {}))
+    argv = list(argv)
+    if workdir is None:
+        argv += ["--workdir", tempfile.mkdtemp(prefix=f"{prefix}-")]
+    try:
+        return subprocess.call([sys.executable, os.path.abspath(script), *argv], env=env)
+    finally:
+        shutil.rmtree(cache, ignore_errors=True)

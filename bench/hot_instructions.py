@@ -27,10 +27,11 @@ import shutil
 import signal
 import subprocess
 import sys
-import tempfile
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+from _machine import rerun_with_fresh_cache  # noqa: E402
 
 
 def _library_functions(dispatcher) -> list[tuple[int, str]]:
@@ -113,14 +114,8 @@ def main(argv=None) -> int:
         print("skipped: needs perf and objdump")
         return 0
     if os.environ.get("_BEETDEM_HOT_CHILD") != "1":
-        cache = tempfile.mkdtemp(prefix="beetdem-hot-cache-")
-        work = a.workdir or tempfile.mkdtemp(prefix="beetdem-hot-")
-        env = dict(os.environ, NUMBA_CACHE_DIR=cache, _BEETDEM_HOT_CHILD="1")
-        argv = list(argv if argv is not None else sys.argv[1:]) + ["--workdir", work]
-        try:
-            return subprocess.call([sys.executable, os.path.abspath(__file__), *argv], env=env)
-        finally:
-            shutil.rmtree(cache, ignore_errors=True)
+        return rerun_with_fresh_cache(__file__, argv if argv is not None else sys.argv[1:],
+                                      "_BEETDEM_HOT_CHILD", a.workdir, "beetdem-hot")
     return run(a)
 
 

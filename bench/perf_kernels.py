@@ -29,10 +29,11 @@ import shutil
 import signal
 import subprocess
 import sys
-import tempfile
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+from _machine import rerun_with_fresh_cache  # noqa: E402
 KERNELS = ("pair_forces", "wall_forces", "reduce_forces", "kick_drift", "kick",
            "element_positions", "build_pairs", "build_wall_candidates", "update_wall_pose")
 
@@ -179,17 +180,9 @@ def main(argv=None) -> int:
         print("skipped: perf not installed (apt-get install linux-perf)")
         return 0
     if os.environ.get("_BEETDEM_PERF_CHILD") != "1":
-        cache = tempfile.mkdtemp(prefix="beetdem-perf-cache-")
-        work = a.workdir or tempfile.mkdtemp(prefix="beetdem-perf-")
-        env = dict(os.environ, NUMBA_CACHE_DIR=cache, NUMBA_NUM_THREADS=str(a.threads),
-                   _BEETDEM_PERF_CHILD="1")
-        argv = list(argv if argv is not None else sys.argv[1:])
-        if a.workdir is None:
-            argv += ["--workdir", work]
-        try:
-            return subprocess.call([sys.executable, os.path.abspath(__file__), *argv], env=env)
-        finally:
-            shutil.rmtree(cache, ignore_errors=True)
+        return rerun_with_fresh_cache(__file__, argv if argv is not None else sys.argv[1:],
+                                      "_BEETDEM_PERF_CHILD", a.workdir, "beetdem-perf",
+                                      {"NUMBA_NUM_THREADS": str(a.threads)})
     return run(a)
 
 
