@@ -216,8 +216,9 @@ def report_header(regenerated=None) -> str:
         by.setdefault(fid or "not stated (single-fidelity tables)", []).append(stem)
     parts = [f"{fid}: {', '.join(stems)}" for fid, stems in sorted(by.items())]
     from beetdem.calibrate.beet_beet import fidelity_text
+    from beetdem.experiments.repose import FIDELITIES
 
-    defined = [f"  {fidelity_text(f)}" for f in sorted(set(fids.values())) if f in ("quick", "full")]
+    defined = [f"  {fidelity_text(f)}" for f in sorted(set(fids.values())) if f in FIDELITIES]
     return (f"regenerated tables read from {folder.resolve()}\n"
             f"fidelity: {'; '.join(parts) if parts else 'no tables'}"
             + ("\n" + "\n".join(defined) if defined else ""))

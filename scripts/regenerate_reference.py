@@ -169,7 +169,7 @@ def main(argv=None) -> int:
     parser.add_argument("--list", action="store_true", help="list the stages and exit")
     parser.add_argument("--jobs", type=int, default=None, help="worker processes (default all cores)")
     parser.add_argument("--store", default=None, help="resumable result store directory (default none)")
-    parser.add_argument("--fidelity", choices=("quick", "full"), default="full",
+    parser.add_argument("--fidelity", choices=("quick", "full", "large"), default="full",
                         help="beet-beet stage: pile size (default full)")
     parser.add_argument("--outdir", default=str(OUTDIR), help="output directory (reference/regenerated)")
     parser.add_argument("--plot", action="store_true",

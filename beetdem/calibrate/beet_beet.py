@@ -65,15 +65,19 @@ EXTEND_BATCH = 2
 """Groups added per round (the best group at an end means at least one more is needed)."""
 SEEDS = dict(path=100, ccd=1000, optimum=2000, recommended=2500, unloading=3000)
 """First packing seed of each family of runs (run k uses first + k)."""
-PILES_PER_POINT = dict(quick=1, full=3)
+PILES_PER_POINT = dict(quick=1, full=3, large=1)
 """Piles averaged into one run of Tables 5 and 7, by fidelity.  One pile per design point
 made the full-fidelity tables a draw of the packing noise (the same pipeline, run twice
 with marginally different beet–steel input, chose different best groups, and its CCD
-model went from p = 0.008 to p = 0.75; NOTES.md, "Beet–beet experiments")."""
-VERIFY_RUNS = dict(quick=3, full=6)
+model went from p = 0.008 to p = 0.75; NOTES.md, "Beet–beet experiments").  One
+1000-beet pile (large) spreads 1.19° against the 4.58° of a 250-beet one, so one large
+pile has about a fifth of the variance of a mean of three full piles (session-11 spread
+study, NOTES.md)."""
+VERIFY_RUNS = dict(quick=3, full=6, large=3)
 """Verification runs (one pile each) at the Eq. 10 optimum and at the recommended point:
 the paper's three, and at full fidelity three more to halve the standard error's
-variance; the validation table reports the mean of all and of the first three."""
+variance (large: the paper's three, each a 1000-beet pile); the validation table reports
+the mean of all and of the first three."""
 SEED_STRIDE = 10_000
 """Pile j of a run uses the run's seed + j·SEED_STRIDE (pile 0 keeps the run's seed)."""
 
@@ -83,8 +87,10 @@ def fidelity_text(fidelity: str) -> str:
     p = repose_params(fidelity)
     caveat = ("; a quick pile read 2.4° ± 1.0° below a full one in the 15–85 % window and "
               "3.0° ± 1.9° below it in the window in root diameters (beetdem's session-9 CCD centre, "
-              "NOTES.md): a preview, not full results" if fidelity == "quick" else "")
-    return (f"{fidelity}: {p.n_beets} beets per pile in a {p.cylinder_radius:.2f} m cylinder, lifted at "
+              "NOTES.md): a preview, not full results" if fidelity == "quick" else
+              "; the full pile scaled up fourfold (NOTES.md, \"Large fidelity\"): a run costs about 2.7x "
+              "a full run (three 250-beet piles), its variance about a fifth" if fidelity == "large" else "")
+    return (f"{fidelity}: {p.n_beets} beets per pile in a {p.cylinder_radius:.3g} m cylinder, lifted at "
             f"{p.lift_speed * 1e3:g} mm/s; {PILES_PER_POINT[fidelity]} pile(s) per run of Tables 5 and 7; "
             f"{VERIFY_RUNS[fidelity]} verification runs{caveat}")
 
@@ -431,9 +437,13 @@ class BeetBeetResult:
 
 
 def calibrate_beet_beet(fidelity: str = "quick", jobs: int | None = None, store=None,
-                        progress: bool = True, beet_steel: Interaction = BEET_STEEL) -> BeetBeetResult:
+                        progress: bool = True, beet_steel: Interaction = BEET_STEEL,
+                        on_stage=None) -> BeetBeetResult:
     """The whole section 3.4 pipeline (module docstring); ``store`` a folder for the
-    resumable run store (a per-code-version subfolder is used)."""
+    resumable run store (a per-code-version subfolder is used).  ``on_stage(name, tables)``,
+    if given, is called as each stage finishes — ``"steepest ascent"`` with ``table5`` and
+    ``table6``, ``"ccd"`` with ``table7``, ``table8`` and ``eq9`` — so that a long
+    regeneration can write its tables before its verification runs end."""
     measured = measured_angles()[0]
     if store is not None:
         store = Path(store) / code_version()
@@ -445,6 +455,8 @@ def calibrate_beet_beet(fidelity: str = "quick", jobs: int | None = None, store=
     piles, n_verify = PILES_PER_POINT[fidelity], VERIFY_RUNS[fidelity]
     table5, levels = steepest_ascent(base, run, measured, piles)
     table6 = coding_table(levels)
+    if on_stage is not None:
+        on_stage("steepest ascent", _with_fidelity(dict(table5=table5, table6=table6), fidelity))
     table7 = ccd_table(base, levels, run, measured, piles)
     coded = table7[[f"{c}_coded" for c in CODED]].to_numpy()
     surf_y = fit_quadratic_surface(coded, table7.relative_error_Y_pct.to_numpy(), CODED)
@@ -454,6 +466,8 @@ def calibrate_beet_beet(fidelity: str = "quick", jobs: int | None = None, store=
                         for t, v in s.coefficients.items()]
                        + [dict(model=m, term="r_squared", value=s.r_squared)
                           for m, s in (("Y_pct", surf_y), ("angle_deg", surf_t))])
+    if on_stage is not None:
+        on_stage("ccd", _with_fidelity(dict(table7=table7, table8=table8, eq9=eq9), fidelity))
     a = rotatable_alpha(3)
     bounds = np.column_stack([levels.natural(np.full(3, -a)), levels.natural(np.full(3, a))])
     best = constrained_minima(surf_y, levels, bounds)[0]
@@ -482,6 +496,12 @@ def calibrate_beet_beet(fidelity: str = "quick", jobs: int | None = None, store=
         frame["fidelity"] = fidelity
     return BeetBeetResult(table5, table6, table7, table8, eq9, optimum, validation, iso_set, fidelity,
                           beet_steel, r_ver[0])
+
+
+def _with_fidelity(tables: dict, fidelity: str) -> dict:
+    for frame in tables.values():
+        frame["fidelity"] = fidelity
+    return tables
 
 
 UNLOADING_RUNS = 3

@@ -58,19 +58,45 @@ def git_state(root: Path) -> dict:
 
 def write_tables(result: BeetBeetResult, outdir, generator: str, settings: dict | None = None) -> list[Path]:
     """Write every table of ``result`` and its sidecar into ``outdir``; returns the paths."""
+    return write_frames(frames(result), outdir, result.fidelity, result.beet_steel, generator, settings)
+
+
+def stage_frames(stage_tables: dict) -> dict:
+    """The files of a finished stage of :func:`~beetdem.calibrate.beet_beet.calibrate_beet_beet`
+    (its ``on_stage`` tables: ``table5`` and ``table6`` after the path, ``table7``, ``table8``
+    and ``eq9`` after the CCD), by file stem."""
+    out = {}
+    for name, frame in stage_tables.items():
+        if name == "table5":
+            frame = frame.copy()
+            frame["is_best"] = frame["chosen_as_centre"]
+        out["beet_beet_eq9" if name == "eq9" else name] = frame
+    unknown = set(out) - set(FILES)
+    if unknown:
+        raise ValueError(f"not a regenerated beet–beet table: {sorted(unknown)}")
+    return out
+
+
+def write_frames(tables: dict, outdir, fidelity: str, beet_steel, generator: str,
+                 settings: dict | None = None, stage: str | None = None) -> list[Path]:
+    """Write ``tables`` (file stem -> frame) and their sidecars into ``outdir``.  ``stage``:
+    the pipeline stage that had just finished, written into the sidecars of tables written
+    before the whole pipeline ended (``None`` once it has)."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     root = Path(__file__).resolve().parents[2]
     meta = {"generator": generator,
             "date_utc": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
-            "git": git_state(root), "python": sys.version.split()[0], "fidelity": result.fidelity,
+            "git": git_state(root), "python": sys.version.split()[0], "fidelity": fidelity,
             "code_version": code_version(),
-            "beet_steel": {"restitution": result.beet_steel.restitution,
-                           "static_friction": result.beet_steel.static_friction,
-                           "rolling_friction": result.beet_steel.rolling_friction},
+            "beet_steel": {"restitution": beet_steel.restitution,
+                           "static_friction": beet_steel.static_friction,
+                           "rolling_friction": beet_steel.rolling_friction},
             "settings": settings or {}}
+    if stage is not None:
+        meta["written_after_stage"] = stage
     written = []
-    for name, frame in frames(result).items():
+    for name, frame in tables.items():
         path = outdir / f"{name}.csv"
         frame.to_csv(path, index=False, float_format=_float_format)
         side = path.with_suffix(".meta.json")

@@ -1,4 +1,4 @@
-"""``beetdem reproduce [--quick|--full] [--jobs N] [--out DIR] [--store DIR] [--plot|--no-plot]``: every table of the paper.
+"""``beetdem reproduce [--quick|--full|--large] [--jobs N] [--out DIR] [--store DIR] [--plot|--no-plot]``: every table of the paper.
 
 1. the beet–steel stage of scripts/regenerate_reference.py (Tables 2–4, Eqs. 6–8,
    calibrated_beet_steel.csv, the beet–steel validation);
@@ -11,6 +11,10 @@
    is installed): Figs. 6–8, the response surfaces like Fig. 10, and the pile
    silhouettes of the first Eq. 10 verification run (its pile is kept in the run
    store; ``write_figures`` on a folder alone re-simulates that run).
+
+The tables of the steepest-ascent path (5, 6) and of the CCD (7, 8, Eq. 9) are written
+as each of those stages finishes (their sidecars say ``written_after_stage``), and all
+of them again at the end.
 
 Resumable: every finished simulation is stored as it finishes in a SQLite file
 under ``--store`` (default ``runs/`` at the repository root; one folder per
@@ -42,6 +46,10 @@ def register(subparsers) -> None:
     mode.add_argument("--full", dest="fidelity", action="store_const", const="full",
                       help="full fidelity: 250 beets per pile in a 0.45 m cylinder, each run of Tables 5 "
                            "and 7 the mean of 3 piles, 6 verification runs")
+    mode.add_argument("--large", dest="fidelity", action="store_const", const="large",
+                      help="large fidelity: 1000 beets per pile in a 0.714 m cylinder, one pile per run, "
+                           "3 verification runs (about 2 h on 2 cores; each stage's tables are written "
+                           "as it finishes)")
     p.set_defaults(fidelity="quick")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default reference/regenerated)")
@@ -161,8 +169,8 @@ def write_figures(outdir: Path, fidelity: str, beet_steel, plot, pile_run=None) 
 
 def run(args) -> int:
     from beetdem.calibrate.beet_beet import calibrate_beet_beet
-    from beetdem.calibrate.beet_beet_tables import (format_power, format_summary, write_power_table,
-                                                    write_tables)
+    from beetdem.calibrate.beet_beet_tables import (format_power, format_summary, stage_frames,
+                                                    write_frames, write_power_table, write_tables)
 
     if args.jobs is not None and args.jobs < 1:
         raise UserError(f"--jobs must be >= 1, got {args.jobs}")
@@ -181,10 +189,17 @@ def run(args) -> int:
             print(f"wrote {path}", file=sys.stderr)
     beet_steel, source = beet_steel_values(outdir)
     print(f"beet–steel parameters for the beet–beet stage: {source}", file=sys.stderr)
+    generator = f"beetdem reproduce --{args.fidelity}"
+    settings = {"jobs": args.jobs, "beet_steel_source": source}
+
+    def stage_done(stage, tables):
+        for path in write_frames(stage_frames(tables), outdir, args.fidelity, beet_steel, generator,
+                                 settings, stage=stage):
+            print(f"wrote {path} (after the {stage} stage)", file=sys.stderr)
+
     result = calibrate_beet_beet(args.fidelity, jobs=args.jobs, store=store / "beet-beet",
-                                 progress=True, beet_steel=beet_steel)
-    written = write_tables(result, outdir, generator=f"beetdem reproduce --{args.fidelity}",
-                           settings={"jobs": args.jobs, "beet_steel_source": source})
+                                 progress=True, beet_steel=beet_steel, on_stage=stage_done)
+    written = write_tables(result, outdir, generator=generator, settings=settings)
     written += write_power_table(outdir)
     for path in written:
         print(f"wrote {path}", file=sys.stderr)

@@ -46,7 +46,7 @@ from beetdem.geometry import representative_beet_template
 from beetdem.materials import BEET, BEET_BEET, BEET_STEEL, Interaction
 from beetdem.measure import angle_of_repose_from_spheres
 
-FIDELITIES = ("quick", "full")
+FIDELITIES = ("quick", "full", "large")
 CYLINDER_WALLS = ("analytic", "mesh")
 """``analytic``: the engine's CylinderWall (two-sided thin shell, one test per element);
 ``mesh``: a regular prism of ``cylinder_segments`` sides (the walls of runs before
@@ -130,11 +130,23 @@ found quick **biased low**: 30.95 ± 0.68° against 33.38 ± 0.72° (Δ −2.43�
 preview, not full results."""
 
 
+LARGE = dict(n_beets=1000, cylinder_radius=0.714)
+"""Large fidelity: 1000 beets in a 0.714 m cylinder — the full pile scaled up
+geometrically (beets ∝ radius³: 0.45 m · 4^(1/3)), at the full lift speed of 50 mm/s;
+all else as full.  Chosen by the session-11 spread study (NOTES.md, "Where the spread
+between piles comes from", ``repose_study_spread_s11.csv``): the spread between piles
+fell from 4.58° (250 beets) to 1.19° (1000 beets), both drops resolved by the declared
+F test; at 1000 beets 100 mm/s read −4.01 ± 0.50° below 50 mm/s while 25 mm/s read
++0.56 ± 0.75° above it (insensitive by the rule).  About 400 CPU-s per pile against
+about 50 s for a full pile on the same host."""
+_FIDELITY_BASE = dict(quick=QUICK, full={}, large=LARGE)
+
+
 def repose_params(fidelity: str = "full", **overrides) -> ReposeParams:
     """Parameters of the given fidelity, with ``overrides`` (field names of ReposeParams)."""
     if fidelity not in FIDELITIES:
         raise ValueError(f"fidelity must be one of {FIDELITIES}, got {fidelity!r}")
-    base = dict(QUICK) if fidelity == "quick" else {}
+    base = dict(_FIDELITY_BASE[fidelity])
     base.update(overrides)
     return ReposeParams(fidelity=fidelity, **base)
 

@@ -53,7 +53,7 @@ from beetdem.experiments.common import APEX_DIAMETERS, TOE_DIAMETERS
 from beetdem.materials import BEET_BEET, BEET_STEEL, Interaction
 from beetdem.measure import angle_of_repose_from_spheres
 
-FIDELITIES = ("quick", "full")
+FIDELITIES = ("quick", "full", "large")
 FLOORS = ("steel", "beet")
 """Floor materials: the steel plate of the bench tests, or a stand-in for ground under a
 field pile that takes the beet–beet contact (beet material, the beet–beet e, μs, μr)."""
@@ -127,7 +127,7 @@ together, not comparable with the full unloading angle."""
 def unloading_params(fidelity: str = "full", **overrides) -> UnloadingParams:
     if fidelity not in FIDELITIES:
         raise ValueError(f"fidelity must be one of {FIDELITIES}, got {fidelity!r}")
-    base = dict(QUICK) if fidelity == "quick" else {}
+    base = dict(QUICK) if fidelity == "quick" else {}  # large: the full design (already 1000 beets)
     base.update(overrides)
     return UnloadingParams(fidelity=fidelity, **base)
 

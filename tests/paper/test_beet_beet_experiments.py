@@ -1,6 +1,7 @@
 """The beet–beet experiments' building blocks: fill, cylinder, phases, path, iso-response, CLI input."""
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from beetdem.calibrate import beet_beet as bb
@@ -11,7 +12,10 @@ from beetdem.experiments.repose import (ReposeParams, build_scene, cylinder_mesh
                                         repose_phases, with_beet_beet)
 from beetdem.experiments.unloading import unloading_params, unloading_phases
 from beetdem.geometry import representative_beet_template
+from beetdem.reference import reference_dir
 from beetdem.stats import fit_quadratic_surface, central_composite
+
+REGEN = reference_dir("regenerated")
 
 pytestmark = pytest.mark.paper
 
@@ -90,6 +94,21 @@ def test_quick_fidelity_is_fewer_beets_in_a_narrower_cylinder():
     assert q.n_beets < f.n_beets and q.cylinder_radius < f.cylinder_radius
     assert (q.lift_speed, q.ke_per_beet, q.azimuths, q.dt_fraction) == (f.lift_speed, f.ke_per_beet,
                                                                         f.azimuths, f.dt_fraction)
+
+
+def test_large_fidelity_is_the_spread_studys_1000_beet_pile_at_the_same_lift():
+    """The large pile is the full one scaled up geometrically (beets ∝ radius³), exactly
+    the 1000-beet piles of the session-11 spread study, one pile per run."""
+    f, g = repose_params("full"), repose_params("large")
+    assert g.n_beets == 4 * f.n_beets
+    assert g.cylinder_radius == pytest.approx(f.cylinder_radius * 4 ** (1 / 3), abs=5e-4)
+    study = pd.read_csv(REGEN / "repose_study_spread_s11.csv")
+    big = study[study.study == "similar-1000"]
+    assert set(big.n_beets) == {g.n_beets} and set(big.cylinder_radius_mm) == {g.cylinder_radius * 1e3}
+    assert set(big.lift_speed_mm_s) == {g.lift_speed * 1e3}
+    assert (g.ke_per_beet, g.azimuths, g.dt_fraction, g.toe_diameters) == (
+        f.ke_per_beet, f.azimuths, f.dt_fraction, f.toe_diameters)
+    assert bb.PILES_PER_POINT["large"] == 1 and bb.VERIFY_RUNS["large"] == 3
 
 
 def test_path_is_the_papers_table5_and_extends_by_the_same_step():

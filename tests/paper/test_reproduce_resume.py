@@ -65,6 +65,9 @@ def test_killing_reproduce_mid_sweep_and_restarting_gives_the_same_tables_and_re
     kill_group_once_stored(first, lambda: len(_stored_keys(store)), 12, 180, "reproduce")
     stored = _stored_keys(store)
     assert not (out / "table7.csv").exists(), "killed too late: the tables were already written"
+    path_meta = json.loads((out / "table5.meta.json").read_text())
+    assert path_meta["written_after_stage"] == "steepest ascent", \
+        "the path's tables must be written as soon as the path is simulated, before the CCD"
 
     second = _start(out, store, log, "second")
     clean = _start(tmp_path / "clean_out", tmp_path / "clean_store", tmp_path / "clean.log", "clean")
@@ -81,6 +84,8 @@ def test_killing_reproduce_mid_sweep_and_restarting_gives_the_same_tables_and_re
     resumed, uninterrupted = _tables(out), _tables(tmp_path / "clean_out")
     for name in TABLES:
         pd.testing.assert_frame_equal(resumed[name], uninterrupted[name], obj=name)
+    for name in TABLES:  # the final write replaced the stage's
+        assert "written_after_stage" not in json.loads((out / f"{name}.meta.json").read_text()), name
     report = json.loads((out / "tolerance_report.json").read_text())
     assert report["regenerated_dir"] == str(out.resolve())
     assert report["rows"] == json.loads((tmp_path / "clean_out" / "tolerance_report.json").read_text())["rows"]

@@ -89,9 +89,9 @@ def test_the_header_says_what_the_fidelity_of_the_tables_means(folder):
     from beetdem.experiments.repose import repose_params
 
     header = report_header(folder)
-    for fid in set(regenerated_fidelity(folder).values()) & {"quick", "full"}:
+    for fid in set(regenerated_fidelity(folder).values()) & {"quick", "full", "large"}:
         p = repose_params(fid)
         line = next(ln for ln in header.splitlines() if ln.strip().startswith(f"{fid}: {p.n_beets} beets"))
         assert f"{bb.PILES_PER_POINT[fid]} pile(s) per run" in line
         assert f"{bb.VERIFY_RUNS[fid]} verification runs" in line
-        assert f"{p.cylinder_radius:.2f} m cylinder" in line
+        assert f"{p.cylinder_radius:.3g} m cylinder" in line
