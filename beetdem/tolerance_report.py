@@ -182,11 +182,20 @@ def _ranking_row(check: dict, regen: pd.DataFrame, reason: str) -> CheckRow:
                     "agrees" if po == ro else "differs", reason)
 
 
-def evaluate(path=None, regenerated=None) -> list[CheckRow]:
+def evaluate(path=None, regenerated=None, present_only: bool = False) -> list[CheckRow]:
     """Every check of the TOML file ``path`` (default reference/tolerances.toml) on the
-    tables in the folder ``regenerated`` (default reference/regenerated)."""
+    tables in the folder ``regenerated`` (default reference/regenerated); with
+    ``present_only``, only the checks whose table is in that folder (a folder holding one
+    pipeline's tables, e.g. ``reference/regenerated/large``)."""
     folder = _regenerated_dir(regenerated)
-    return [row for check in load_checks(path) for row in evaluate_check(check, folder)]
+    checks = [c for c in load_checks(path) if not present_only or table_present(c, folder)]
+    return [row for check in checks for row in evaluate_check(check, folder)]
+
+
+def table_present(check: dict, folder: Path) -> bool:
+    """Whether the regenerated table that ``check`` reads is in ``folder``."""
+    name = check["regenerated"]
+    return (folder / (name if name.endswith(".csv") else f"{name}.csv")).is_file()
 
 
 def regenerated_fidelity(regenerated=None) -> dict[str, str]:

@@ -17,17 +17,24 @@ def register(subparsers) -> None:
     p.add_argument("--tolerances", default=None, help="TOML file (default reference/tolerances.toml)")
     p.add_argument("--regenerated", default=None, metavar="DIR",
                    help="folder of regenerated tables (default reference/regenerated)")
+    p.add_argument("--present-only", action="store_true",
+                   help="leave out the checks whose table is not in the folder (and say how many)")
     p.add_argument("--json", action="store_true", help="print the rows as JSON")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
-    from beetdem.tolerance_report import evaluate, format_report, report_header
+    from beetdem.tolerance_report import (_regenerated_dir, evaluate, format_report, load_checks,
+                                          report_header, table_present)
 
-    rows = evaluate(args.tolerances, regenerated=args.regenerated)
+    rows = evaluate(args.tolerances, regenerated=args.regenerated, present_only=args.present_only)
     if args.json:
         print(json.dumps([asdict(r) for r in rows], indent=1, default=str))
-    else:
-        print(report_header(args.regenerated))
-        print(format_report(rows))
+        return 0
+    print(report_header(args.regenerated))
+    print(format_report(rows))
+    if args.present_only:
+        folder = _regenerated_dir(args.regenerated)
+        left_out = sum(not table_present(c, folder) for c in load_checks(args.tolerances))
+        print(f"{left_out} checks left out: their tables are not in this folder")
     return 0

@@ -9,9 +9,10 @@ import shutil
 import pandas as pd
 import pytest
 
+from beetdem.cli import main
 from beetdem.cli.reproduce import write_report
 from beetdem.reference import reference_dir
-from beetdem.tolerance_report import evaluate, regenerated_fidelity, report_header
+from beetdem.tolerance_report import evaluate, load_checks, regenerated_fidelity, report_header
 
 pytestmark = pytest.mark.paper
 
@@ -44,6 +45,17 @@ def test_a_table_absent_from_the_folder_is_reported_missing(folder):
     (folder / "table8.csv").unlink()
     rows = [r for r in evaluate(regenerated=folder) if r.check.startswith("table8")]
     assert rows and all(r.status == "missing" for r in rows)
+
+
+def test_present_only_leaves_out_the_checks_of_absent_tables_and_says_how_many(folder, capsys):
+    (folder / "table8.csv").unlink()
+    rows = evaluate(regenerated=folder, present_only=True)
+    assert rows and not any(r.check.startswith("table8") for r in rows)
+    assert not any(r.status == "missing" for r in rows if r.item == "table8")
+    assert {r.check for r in rows} < {r.check for r in evaluate(regenerated=folder)}
+    assert main(["tolerance-report", "--regenerated", str(folder), "--present-only"]) == 0
+    n_table8 = sum(c["regenerated"] == "table8" for c in load_checks())
+    assert f"{n_table8} checks left out: their tables are not in this folder" in capsys.readouterr().out
 
 
 def test_the_report_names_the_folder_read_and_the_fidelity(folder):
