@@ -1,6 +1,11 @@
 """The committed beet–beet tables (reference/regenerated/table5–8, optimum, validation):
 their internal consistency, the paper's claims under reference/tolerances.toml, and
-two runs re-simulated to show they come from the current code."""
+two runs re-simulated to show they come from the current code.
+
+Two committed sets, each test run on both: ``full`` (reference/regenerated: three 250-beet
+piles per run, the one-hour preview) and ``large`` (reference/regenerated/large: one
+1000-beet pile per run, NOTES.md "Large fidelity"; its re-simulations take about 7 minutes
+of one core each and run under ``-m slow``)."""
 
 import json
 
@@ -23,25 +28,36 @@ BEET_BEET_CHECKS = ("table5_best_group_near_measured", "table8_model_significant
                     "unloading_validation_recommended")
 
 
-def _meta(name):
-    return json.loads((reference_dir("regenerated") / f"{name}.meta.json").read_text())
+SETS = {"full": "regenerated", "large": "regenerated/large"}
+"""Committed set -> folder under reference/ (a set whose table7.csv is absent is not committed yet)."""
+COMMITTED = [name for name, kind in SETS.items()
+             if (reference_dir("regenerated").parent / kind / "table7.csv").is_file()]
+
+
+@pytest.fixture(params=COMMITTED, scope="module")
+def kind(request):
+    return SETS[request.param]
+
+
+def _meta(name, kind="regenerated"):
+    return json.loads((reference_dir(kind) / f"{name}.meta.json").read_text())
 
 
 @pytest.fixture(scope="module")
-def t7():
-    return load_table("regenerated", "table7")
+def t7(kind):
+    return load_table(kind, "table7")
 
 
-def test_every_table_names_its_generator_date_commit_and_fidelity():
+def test_every_table_names_its_generator_date_commit_and_fidelity(kind):
     for name in ("table5", "table6", "table7", "table8", "beet_beet_optimum", "beet_beet_validation"):
-        meta = _meta(name)
+        meta = _meta(name, kind)
         assert meta["generator"] and meta["date_utc"] and len(meta["git"]["commit"]) == 40
-        frame = load_table("regenerated", name)
+        frame = load_table(kind, name)
         assert set(frame.fidelity) == {meta["fidelity"]}
 
 
-def test_table5_errors_are_eq5_of_the_simulated_angles():
-    t5 = load_table("regenerated", "table5")
+def test_table5_errors_are_eq5_of_the_simulated_angles(kind):
+    t5 = load_table(kind, "table5")
     assert [g for g in t5.group if not g[1:]] == list("abcdefg")
     assert t5.extension.to_numpy().tolist() == [bool(g[1:]) for g in t5.group]
     assert np.allclose(t5.relative_error_pct, relative_error_pct(t5.simulated_angle_deg, 31.41), atol=5e-4)  # 6 printed digits
@@ -54,13 +70,13 @@ def test_table5_errors_are_eq5_of_the_simulated_angles():
         assert set(t5.stop_reason.fillna("")) != {""}
 
 
-def test_table5_path_brackets_the_measured_angle():
-    t5 = load_table("regenerated", "table5")
+def test_table5_path_brackets_the_measured_angle(kind):
+    t5 = load_table(kind, "table5")
     assert t5.simulated_angle_deg.min() < 31.41 < t5.simulated_angle_deg.max()
 
 
-def test_table6_levels_are_the_best_group_and_its_neighbours():
-    t5, t6 = load_table("regenerated", "table5"), load_table("regenerated", "table6")
+def test_table6_levels_are_the_best_group_and_its_neighbours(kind):
+    t5, t6 = load_table(kind, "table5"), load_table(kind, "table6")
     best = int(np.flatnonzero(t5.is_best)[0])
     for level, row in ((-1, best - 1), (0, best), (1, best + 1)):
         got = t6.loc[np.isclose(t6.coded_level, level), list(bb.FACTORS)].to_numpy()[0]
@@ -75,8 +91,8 @@ def test_table7_is_the_23_run_rotatable_ccd_with_a_seed_per_centre_replicate(t7)
     assert np.allclose(t7.relative_error_Y_pct, relative_error_pct(t7.simulated_angle_deg, 31.41), atol=5e-4)  # 6 printed digits
 
 
-def test_table8_is_the_anova_of_eq9_fitted_to_table7(t7):
-    t8 = load_table("regenerated", "table8").set_index("source")
+def test_table8_is_the_anova_of_eq9_fitted_to_table7(kind, t7):
+    t8 = load_table(kind, "table8").set_index("source")
     surf = fit_quadratic_surface(t7[["A_coded", "B_coded", "C_coded"]].to_numpy(), t7.relative_error_Y_pct, ("A", "B", "C"))
     ss_res = float(surf.result.ssr)
     assert t8.loc["Residual", "sum_of_squares"] == pytest.approx(ss_res, rel=1e-3)
@@ -84,10 +100,10 @@ def test_table8_is_the_anova_of_eq9_fitted_to_table7(t7):
     assert t8.loc["Total", "sum_of_squares"] == pytest.approx(np.sum((surf.response - surf.response.mean()) ** 2), rel=1e-3)
 
 
-def test_the_committed_power_table_is_derived_from_the_committed_table7(t7):
+def test_the_committed_power_table_is_derived_from_the_committed_table7(kind, t7):
     from beetdem.calibrate.beet_beet_tables import power_frame
 
-    committed = load_table("regenerated", "beet_beet_power").set_index("model")
+    committed = load_table(kind, "beet_beet_power").set_index("model")
     fresh = power_frame(t7, bb.measured_angles()[0]).set_index("model")
     for model in ("Y_pct", "angle_deg"):
         for column in ("model_p_value", "ss_signal_estimate", "power_with_piles_used"):
@@ -98,7 +114,7 @@ def test_the_committed_power_table_is_derived_from_the_committed_table7(t7):
     assert set(committed.piles_per_run) == set(t7.piles)
 
 
-KNOWN_FAILURES = {   # full fidelity (250 beets, 0.45 m, 50 mm/s, 3 piles per run, window in root diameters), `beetdem reproduce --full` 00:01-00:32 UTC 2026-12-14
+KNOWN_FAILURES = {"full": {   # full fidelity (250 beets, 0.45 m, 50 mm/s, 3 piles per run, window in root diameters), `beetdem reproduce --full` 00:01-00:32 UTC 2026-12-14
     "table8_model_significant": "full fidelity, 3 piles per run: Model F = 0.54, p = 0.82 - the piles' spread "
                                 "(pure-error mean square 21.6, a pile sd of 2-9 deg at 250 beets in the window "
                                 "in root diameters) swamps what e, mu_s and mu_r do inside the box around a-1 "
@@ -113,41 +129,45 @@ KNOWN_FAILURES = {   # full fidelity (250 beets, 0.45 m, 50 mm/s, 3 piles per ru
                             "cone: 17.70 deg at the Eq. 10 optimum, 44.3 % below 31.76; its angle still rises "
                             "with the number of beets (NOTES.md, test_unloading_study.py)",
     "unloading_validation_recommended": "as unloading_validation: 16.97 deg, 46.6 %, at the recommended set",
-}
+}, "large": {}}
+"""Committed set -> claim -> why it fails (a strict xfail: it must fail, and for that reason)."""
 
 
-def _claim(name):
-    if name in KNOWN_FAILURES:
-        return pytest.param(name, marks=pytest.mark.xfail(strict=True, reason=KNOWN_FAILURES[name]))
-    return name
-
-
-@pytest.mark.parametrize("name", [_claim(n) for n in BEET_BEET_CHECKS])
-def test_beet_beet_claims_hold_under_reference_tolerances(name):
+@pytest.mark.parametrize("name", BEET_BEET_CHECKS)
+def test_beet_beet_claims_hold_under_reference_tolerances(request, kind, name):
+    known = KNOWN_FAILURES[next(k for k, v in SETS.items() if v == kind)]
+    if name in known:
+        request.applymarker(pytest.mark.xfail(strict=True, reason=known[name]))
     check = next(c for c in load_checks() if c["name"] == name)
-    rows = evaluate_check(check)
+    rows = evaluate_check(check, reference_dir(kind))
     assert rows and all(r.status != "missing" for r in rows), rows
     failed = [r for r in rows if r.status != "pass"]
     assert not failed, f"{name}: {failed}"
 
 
-def _steel():
-    s = _meta("table7")["beet_steel"]
+def _steel(kind):
+    s = _meta("table7", kind)["beet_steel"]
     return Interaction(s["restitution"], s["static_friction"], s["rolling_friction"])
 
 
-def test_a_committed_centre_point_is_reproduced_by_the_current_code(t7):
-    meta = _meta("table7")
+RESIMULATED = [pytest.param(SETS[name], id=name, marks=[pytest.mark.slow] if name == "large" else [])
+               for name in COMMITTED]
+
+
+@pytest.mark.parametrize("kind", RESIMULATED)
+def test_a_committed_centre_point_is_reproduced_by_the_current_code(kind):
+    t7 = load_table(kind, "table7")
+    meta = _meta("table7", kind)
     run = t7[(t7.A_coded == 0) & (t7.B_coded == 0) & (t7.C_coded == 0)].iloc[0]
-    p = with_beet_beet(repose_params(meta["fidelity"], beet_steel=_steel()), run.restitution,
+    p = with_beet_beet(repose_params(meta["fidelity"], beet_steel=_steel(kind)), run.restitution,
                        run.static_friction, run.rolling_friction, seed=int(run.seed))
     first_pile = float(str(run.pile_angles_deg).split(";")[0])
     assert run_repose(p).angle_deg == pytest.approx(first_pile, abs=2e-3)
 
 
-def test_every_run_of_tables_5_and_7_is_the_mean_of_its_recorded_piles(t7):
-    t5 = load_table("regenerated", "table5")
-    piles = bb.PILES_PER_POINT[_meta("table7")["fidelity"]]
+def test_every_run_of_tables_5_and_7_is_the_mean_of_its_recorded_piles(kind, t7):
+    t5 = load_table(kind, "table5")
+    piles = bb.PILES_PER_POINT[_meta("table7", kind)["fidelity"]]
     for table in (t5, t7):
         assert set(table.piles) == {piles}
         for _, row in table.iterrows():
@@ -157,30 +177,31 @@ def test_every_run_of_tables_5_and_7_is_the_mean_of_its_recorded_piles(t7):
             assert row.simulated_angle_deg == pytest.approx(np.mean(angles), abs=1e-4)
 
 
-def test_a_committed_verification_run_is_reproduced_by_the_current_code():
-    opt = load_table("regenerated", "beet_beet_optimum")
+@pytest.mark.parametrize("kind", RESIMULATED)
+def test_a_committed_verification_run_is_reproduced_by_the_current_code(kind):
+    opt = load_table(kind, "beet_beet_optimum")
     run = opt[opt.set == "eq10_optimum"].iloc[0]
-    p = with_beet_beet(repose_params(_meta("beet_beet_optimum")["fidelity"], beet_steel=_steel()),
+    p = with_beet_beet(repose_params(_meta("beet_beet_optimum", kind)["fidelity"], beet_steel=_steel(kind)),
                        run.restitution, run.static_friction, run.rolling_friction, seed=int(run.seed))
     assert run_repose(p).angle_deg == pytest.approx(run.simulated_angle_deg, abs=2e-3)
 
 
 
-def test_the_beet_beet_tables_were_made_with_the_committed_beet_steel_calibration():
+def test_the_beet_beet_tables_were_made_with_the_committed_beet_steel_calibration(kind):
     """The chain of the paper: beet–beet runs take beetdem's calibrated beet–steel values
     (reference/regenerated/calibrated_beet_steel.csv) as their fixed input."""
     cal = load_table("regenerated", "calibrated_beet_steel").iloc[0]
     for name in ("table5", "table7", "beet_beet_optimum", "beet_beet_validation"):
-        used = _meta(name)["beet_steel"]
+        used = _meta(name, kind)["beet_steel"]
         for key in ("restitution", "static_friction", "rolling_friction"):
             assert used[key] == pytest.approx(float(cal[key]), rel=1e-12), (name, key)
 
 
-def test_the_power_summary_states_each_models_power_and_the_piles_it_needs():
+def test_the_power_summary_states_each_models_power_and_the_piles_it_needs(kind):
     from beetdem.calibrate.beet_beet_tables import format_power
 
-    text = format_power(reference_dir("regenerated"))
-    for _, r in load_table("regenerated", "beet_beet_power").iterrows():
+    text = format_power(reference_dir(kind))
+    for _, r in load_table(kind, "beet_beet_power").iterrows():
         line = next(ln for ln in text.splitlines() if f"the {r.model} model" in ln)
         assert f": {r.power_with_piles_used:.2f};" in line
         assert f"{int(r.piles_per_run_needed)} piles per run" in line if not np.isnan(r.piles_per_run_needed) \
