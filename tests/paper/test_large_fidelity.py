@@ -14,9 +14,10 @@ from scipy import stats
 from beetdem.calibrate import beet_beet as bb
 from beetdem.reference import load_table, reference_dir
 
-pytestmark = pytest.mark.paper
-
 LARGE, FULL = "regenerated/large", "regenerated"
+pytestmark = [pytest.mark.paper, pytest.mark.skipif(
+    not (reference_dir(FULL) / "large" / "table7.csv").is_file(),
+    reason="the large set's CCD stage is not committed yet (NOTES.md, \"Large fidelity\")")]
 
 
 def _meta(kind, name):
