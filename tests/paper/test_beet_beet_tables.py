@@ -39,6 +39,27 @@ def kind(request):
     return SETS[request.param]
 
 
+VERIFICATION_TABLES = ("beet_beet_optimum", "beet_beet_validation")
+"""Written by the last stage (verification and unloading runs); a set committed after its
+CCD stage alone (the large set, NOTES.md) lacks them until that stage is run."""
+
+
+def _needs(kind, *names):
+    """Skip, saying so, when a table of ``names`` has not been regenerated for this set yet
+    (only the verification stage's tables may be absent; the full set has them all)."""
+    absent = [n for n in names if not (reference_dir(kind) / f"{n}.csv").is_file()]
+    assert set(absent) <= set(VERIFICATION_TABLES) and not (absent and kind == SETS["full"]), absent
+    if absent:
+        pytest.skip(f"{', '.join(absent)} of {kind}: its verification stage is not committed yet")
+
+
+def _verification_tables(kind) -> tuple:
+    """The verification stage's tables to check in this set: all of them in the full set
+    (absent ones then fail), those committed in the large set."""
+    return tuple(n for n in VERIFICATION_TABLES
+                 if kind == SETS["full"] or (reference_dir(kind) / f"{n}.csv").is_file())
+
+
 def _meta(name, kind="regenerated"):
     return json.loads((reference_dir(kind) / f"{name}.meta.json").read_text())
 
@@ -49,7 +70,8 @@ def t7(kind):
 
 
 def test_every_table_names_its_generator_date_commit_and_fidelity(kind):
-    for name in ("table5", "table6", "table7", "table8", "beet_beet_optimum", "beet_beet_validation"):
+    names = ("table5", "table6", "table7", "table8") + _verification_tables(kind)
+    for name in names:
         meta = _meta(name, kind)
         assert meta["generator"] and meta["date_utc"] and len(meta["git"]["commit"]) == 40
         frame = load_table(kind, name)
@@ -139,6 +161,7 @@ def test_beet_beet_claims_hold_under_reference_tolerances(request, kind, name):
     if name in known:
         request.applymarker(pytest.mark.xfail(strict=True, reason=known[name]))
     check = next(c for c in load_checks() if c["name"] == name)
+    _needs(kind, check["regenerated"])
     rows = evaluate_check(check, reference_dir(kind))
     assert rows and all(r.status != "missing" for r in rows), rows
     failed = [r for r in rows if r.status != "pass"]
@@ -179,6 +202,7 @@ def test_every_run_of_tables_5_and_7_is_the_mean_of_its_recorded_piles(kind, t7)
 
 @pytest.mark.parametrize("kind", RESIMULATED)
 def test_a_committed_verification_run_is_reproduced_by_the_current_code(kind):
+    _needs(kind, "beet_beet_optimum")
     opt = load_table(kind, "beet_beet_optimum")
     run = opt[opt.set == "eq10_optimum"].iloc[0]
     p = with_beet_beet(repose_params(_meta("beet_beet_optimum", kind)["fidelity"], beet_steel=_steel(kind)),
@@ -191,7 +215,7 @@ def test_the_beet_beet_tables_were_made_with_the_committed_beet_steel_calibratio
     """The chain of the paper: beet–beet runs take beetdem's calibrated beet–steel values
     (reference/regenerated/calibrated_beet_steel.csv) as their fixed input."""
     cal = load_table("regenerated", "calibrated_beet_steel").iloc[0]
-    for name in ("table5", "table7", "beet_beet_optimum", "beet_beet_validation"):
+    for name in ("table5", "table7") + _verification_tables(kind):
         used = _meta(name, kind)["beet_steel"]
         for key in ("restitution", "static_friction", "rolling_friction"):
             assert used[key] == pytest.approx(float(cal[key]), rel=1e-12), (name, key)
