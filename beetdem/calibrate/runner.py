@@ -218,6 +218,29 @@ class ResultStore:
     def __len__(self) -> int:
         return int(self._db().execute("SELECT COUNT(*) FROM runs").fetchone()[0])
 
+    def export_json_records(self, directory, fn_names=None) -> list[Path]:
+        """Write every stored call (of the functions ``fn_names``, qualified names, if given) as
+        one ``<key>.json`` record of the earlier format into ``directory``: a plain-text copy
+        of the store that a store opened on a folder holding those files reads back (keys of
+        ``code_version=""`` only, as for that format).  Returns the files written."""
+        if self.code_version:
+            raise ValueError("only a store of code_version='' (the pipelines' per-version folders) "
+                             "can be exported: the earlier format's keys carry no code version")
+        out = Path(directory)
+        out.mkdir(parents=True, exist_ok=True)
+        written = []
+        rows = self._db().execute("SELECT key, fn, params_type, params, result_type, result, finished_utc "
+                                  "FROM runs ORDER BY key").fetchall()
+        for key, fn, params_type, params, result_type, result, finished in rows:
+            if fn_names is not None and fn not in fn_names:
+                continue
+            rec = dict(format=STORE_FORMAT, fn=fn, params_type=params_type, params=json.loads(params),
+                       result_type=result_type, result=json.loads(result), finished_utc=finished)
+            path = out / f"{key}.json"
+            path.write_text(json.dumps(rec, sort_keys=True, indent=1) + "\n")
+            written.append(path)
+        return written
+
     def _import_json_records(self) -> None:
         """Copy the records of the earlier one-JSON-file-per-call format into the SQLite file."""
         files = sorted(self.directory.glob("*.json"))

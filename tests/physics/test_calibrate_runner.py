@@ -113,6 +113,24 @@ def test_a_store_of_the_earlier_json_format_is_read(tmp_path):
     assert store.get(toy_experiment, p) == result
 
 
+def test_exported_json_records_resume_a_store_on_another_machine(tmp_path):
+    """A store's records exported as ``<key>.json`` files (a plain-text copy that can be
+    committed) are read back, bit for bit, by a new store opened on a folder holding them."""
+    store = ResultStore(tmp_path / "a")
+    for p in PARAMS[:3]:
+        store.put(toy_experiment, p, toy_experiment(p))
+    store.put(failing_experiment, PARAMS[3], toy_experiment(PARAMS[3]))
+    files = store.export_json_records(tmp_path / "records", fn_names={f"{__name__}.toy_experiment"})
+    assert len(files) == 3
+    resumed = ResultStore(tmp_path / "records")
+    assert len(resumed) == 3
+    for p in PARAMS[:3]:
+        assert resumed.get(toy_experiment, p) == store.get(toy_experiment, p)
+    assert resumed.get(failing_experiment, PARAMS[3]) is None
+    with pytest.raises(ValueError, match="code_version"):
+        ResultStore(tmp_path / "v", code_version="v1").export_json_records(tmp_path / "x")
+
+
 def test_the_key_depends_on_the_function_and_every_field():
     keys = {run_key(toy_experiment, ToyParams(1)), run_key(failing_experiment, ToyParams(1)),
             run_key(toy_experiment, ToyParams(1, scale=1.0000001)),
