@@ -151,7 +151,12 @@ KNOWN_FAILURES = {"full": {   # full fidelity (250 beets, 0.45 m, 50 mm/s, 3 pil
                             "cone: 17.70 deg at the Eq. 10 optimum, 44.3 % below 31.76; its angle still rises "
                             "with the number of beets (NOTES.md, test_unloading_study.py)",
     "unloading_validation_recommended": "as unloading_validation: 16.97 deg, 46.6 %, at the recommended set",
-}, "large": {}}
+}, "large": {   # one 1000-beet pile per run, `beetdem reproduce --large` 04:03-06:06 UTC 2026-12-14 (NOTES.md)
+    "table8_model_significant": "large fidelity, 1 pile per run: Model F = 3.48, p = 0.021 (full: 0.82) - "
+                                "resolved at 5 %, not at the acceptance's 1 %; the nine centre piles spread "
+                                "1.39 deg (pure-error mean square 6.26 in Y); beet_beet_power.csv: 2 piles "
+                                "per run for 80 % power",
+}}
 """Committed set -> claim -> why it fails (a strict xfail: it must fail, and for that reason)."""
 
 

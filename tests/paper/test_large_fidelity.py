@@ -41,6 +41,8 @@ def test_the_large_set_is_the_declared_design():
     assert len(versions) == 1, "the path and the CCD must come from one code version"
 
 
+@pytest.mark.xfail(strict=True, reason="1.39 deg against 2.46 deg: variance ratio 3.12, below the F point "
+                   "3.44 (one-sided 5 %, df 8, 8) - smaller, not resolved by nine piles a side")
 def test_the_large_centre_piles_spread_less_than_the_full_centre_means():
     """Reading (3), by the spread study's declared rule: a one-sided F test at 5 % on the
     variances (df 8 and 8; 95 % point 3.44).  The spread study predicts about 1.2° against
@@ -57,3 +59,27 @@ def test_the_large_pure_error_is_the_spread_of_its_nine_centre_piles():
     t7, t8 = load_table(LARGE, "table7"), load_table(LARGE, "table8").set_index("source")
     y = _centre(t7).relative_error_Y_pct.to_numpy()
     assert t8.loc["Pure error", "sum_of_squares"] == pytest.approx(np.sum((y - y.mean()) ** 2), rel=1e-4)
+
+
+def test_the_committed_run_records_are_the_runs_behind_tables_5_and_7(tmp_path):
+    """reference/regenerated/large/runs/ (scripts/export_run_records.py): one record per pile of
+    Tables 5 and 7, read back by a run store, with the tables' parameters, seeds and angles."""
+    import shutil
+
+    from beetdem.calibrate.runner import ResultStore
+
+    folder = reference_dir(LARGE) / "runs"
+    records = [json.loads(p.read_text()) for p in sorted(folder.glob("*.json"))]
+    by_seed = {r["params"]["seed"]: r for r in records}
+    rows = [r for t in ("table5", "table7") for _, r in load_table(LARGE, t).iterrows()]
+    assert len(records) == len(by_seed) == len(rows)
+    for row in rows:
+        rec = by_seed[int(row.seed)]
+        bbp = rec["params"]["beet_beet"]
+        assert (rec["params"]["n_beets"], rec["params"]["fidelity"]) == (1000, "large")
+        assert np.allclose([bbp["restitution"], bbp["static_friction"], bbp["rolling_friction"]],
+                           [row.restitution, row.static_friction, row.rolling_friction], atol=1e-5)
+        assert rec["result"]["angle_deg"] == pytest.approx(row.simulated_angle_deg, abs=1e-4)
+    for p in folder.glob("*.json"):
+        shutil.copy(p, tmp_path)
+    assert len(ResultStore(tmp_path)) == len(records)
