@@ -18,8 +18,8 @@ def _fake_run(plist, label):
             for k, p in enumerate(plist)]
 
 
-def test_full_fidelity_averages_three_piles_and_quick_one():
-    assert bb.PILES_PER_POINT == {"quick": 1, "full": 3}
+def test_full_fidelity_averages_three_piles_and_quick_and_large_one():
+    assert bb.PILES_PER_POINT == {"quick": 1, "full": 3, "large": 1}
 
 
 def test_pile_zero_keeps_the_runs_seed_and_the_others_are_distinct():
