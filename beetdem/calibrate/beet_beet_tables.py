@@ -36,11 +36,10 @@ FILES = ("table5", "table6", "table7", "table8", "beet_beet_eq9", "beet_beet_opt
 
 def frames(result: BeetBeetResult) -> dict:
     """The tables to write, by file stem."""
-    t5 = result.table5.copy()
-    t5["is_best"] = t5["chosen_as_centre"]
-    return {"table5": t5, "table6": result.table6, "table7": result.table7, "table8": result.table8,
-            "beet_beet_eq9": result.eq9, "beet_beet_optimum": result.optimum,
-            "beet_beet_validation": result.validation, "beet_beet_iso_set": result.iso_set}
+    staged = stage_frames(dict(table5=result.table5, table6=result.table6, table7=result.table7,
+                               table8=result.table8, eq9=result.eq9))
+    return {**staged, "beet_beet_optimum": result.optimum, "beet_beet_validation": result.validation,
+            "beet_beet_iso_set": result.iso_set}
 
 
 def git_state(root: Path) -> dict:

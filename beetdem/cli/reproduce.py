@@ -48,7 +48,7 @@ def register(subparsers) -> None:
                            "and 7 the mean of 3 piles, 6 verification runs")
     mode.add_argument("--large", dest="fidelity", action="store_const", const="large",
                       help="large fidelity: 1000 beets per pile in a 0.714 m cylinder, one pile per run, "
-                           "3 verification runs (about 2 h on 2 cores; each stage's tables are written "
+                           "3 verification runs (about 2.5-3 h on 2 cores; each stage's tables are written "
                            "as it finishes)")
     p.set_defaults(fidelity="quick")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
