@@ -216,6 +216,14 @@ def regenerated_fidelity(regenerated=None) -> dict[str, str]:
     return out
 
 
+def _ccd_piles(folder: Path) -> int | None:
+    """Piles per CCD run when the set overrode its fidelity's (table7's sidecar, ``--ccd-piles``)."""
+    side = folder / "table7.meta.json"
+    if not side.is_file():
+        return None
+    return json.loads(side.read_text()).get("settings", {}).get("ccd_piles")
+
+
 def report_header(regenerated=None) -> str:
     """Which folder the report read, and the fidelity of its tables."""
     folder = _regenerated_dir(regenerated)
@@ -227,7 +235,8 @@ def report_header(regenerated=None) -> str:
     from beetdem.calibrate.beet_beet import fidelity_text
     from beetdem.experiments.repose import FIDELITIES
 
-    defined = [f"  {fidelity_text(f)}" for f in sorted(set(fids.values())) if f in FIDELITIES]
+    ccd_piles = _ccd_piles(folder)
+    defined = [f"  {fidelity_text(f, ccd_piles)}" for f in sorted(set(fids.values())) if f in FIDELITIES]
     return (f"regenerated tables read from {folder.resolve()}\n"
             f"fidelity: {'; '.join(parts) if parts else 'no tables'}"
             + ("\n" + "\n".join(defined) if defined else ""))

@@ -82,8 +82,10 @@ SEED_STRIDE = 10_000
 """Pile j of a run uses the run's seed + j·SEED_STRIDE (pile 0 keeps the run's seed)."""
 
 
-def fidelity_text(fidelity: str) -> str:
-    """One line saying what a fidelity means for the beet–beet runs (for reports)."""
+def fidelity_text(fidelity: str, ccd_piles: int | None = None) -> str:
+    """One line saying what a fidelity means for the beet–beet runs (for reports);
+    ``ccd_piles``: the piles per CCD run when a set overrode the fidelity's
+    (:func:`calibrate_beet_beet`)."""
     p = repose_params(fidelity)
     caveat = ("; a quick pile read 2.4° ± 1.0° below a full one in the 15–85 % window and "
               "3.0° ± 1.9° below it in the window in root diameters (beetdem's session-9 CCD centre, "
@@ -91,8 +93,15 @@ def fidelity_text(fidelity: str) -> str:
               "; the full pile scaled up fourfold (NOTES.md, \"Large fidelity\"): a run costs about 2.7x "
               "a full run (three 250-beet piles), its variance about a fifth" if fidelity == "large" else "")
     return (f"{fidelity}: {p.n_beets} beets per pile in a {p.cylinder_radius:.3g} m cylinder, lifted at "
-            f"{p.lift_speed * 1e3:g} mm/s; {PILES_PER_POINT[fidelity]} pile(s) per run of Tables 5 and 7; "
+            f"{p.lift_speed * 1e3:g} mm/s; {_piles_text(fidelity, ccd_piles)}; "
             f"{VERIFY_RUNS[fidelity]} verification runs{caveat}")
+
+
+def _piles_text(fidelity: str, ccd_piles: int | None) -> str:
+    piles = PILES_PER_POINT[fidelity]
+    if ccd_piles is None or ccd_piles == piles:
+        return f"{piles} pile(s) per run of Tables 5 and 7"
+    return f"{piles} pile(s) per run of Table 5, {ccd_piles} per run of Table 7 (--ccd-piles)"
 
 
 def measured_angles() -> tuple[float, float]:
@@ -438,9 +447,13 @@ class BeetBeetResult:
 
 def calibrate_beet_beet(fidelity: str = "quick", jobs: int | None = None, store=None,
                         progress: bool = True, beet_steel: Interaction = BEET_STEEL,
-                        on_stage=None) -> BeetBeetResult:
+                        on_stage=None, ccd_piles: int | None = None) -> BeetBeetResult:
     """The whole section 3.4 pipeline (module docstring); ``store`` a folder for the
-    resumable run store (a per-code-version subfolder is used).  ``on_stage(name, tables)``,
+    resumable run store (a per-code-version subfolder is used).  ``ccd_piles``: piles per
+    run of Table 7 (default the fidelity's :data:`PILES_PER_POINT`, as for Table 5) — more
+    piles per CCD run for the model test's power, with the path kept as the fidelity's, so
+    that a set replicated this way keeps its centre and its first pile of every CCD run
+    (pile 0 keeps the run's seed: those runs come from the store).  ``on_stage(name, tables)``,
     if given, is called as each stage finishes — ``"steepest ascent"`` with ``table5`` and
     ``table6``, ``"ccd"`` with ``table7``, ``table8`` and ``eq9`` — so that a long
     regeneration can write its tables before its verification runs end."""
@@ -453,11 +466,14 @@ def calibrate_beet_beet(fidelity: str = "quick", jobs: int | None = None, store=
         return run_many(fn, plist, jobs=jobs, store=store, progress=progress, label=label)
 
     piles, n_verify = PILES_PER_POINT[fidelity], VERIFY_RUNS[fidelity]
+    ccd_piles = piles if ccd_piles is None else int(ccd_piles)
+    if ccd_piles < 1:
+        raise ValueError(f"ccd_piles must be >= 1, got {ccd_piles}")
     table5, levels = steepest_ascent(base, run, measured, piles)
     table6 = coding_table(levels)
     if on_stage is not None:
         on_stage("steepest ascent", _with_fidelity(dict(table5=table5, table6=table6), fidelity))
-    table7 = ccd_table(base, levels, run, measured, piles)
+    table7 = ccd_table(base, levels, run, measured, ccd_piles)
     coded = table7[[f"{c}_coded" for c in CODED]].to_numpy()
     surf_y = fit_quadratic_surface(coded, table7.relative_error_Y_pct.to_numpy(), CODED)
     surf_t = fit_quadratic_surface(coded, table7.simulated_angle_deg.to_numpy(), CODED)

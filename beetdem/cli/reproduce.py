@@ -51,6 +51,9 @@ def register(subparsers) -> None:
                            "3 verification runs (about 2.5-3 h on 2 cores; each stage's tables are written "
                            "as it finishes)")
     p.set_defaults(fidelity="quick")
+    p.add_argument("--ccd-piles", type=int, default=None, metavar="N",
+                   help="piles per run of Table 7 (default the fidelity's: quick 1, full 3, large 1); the "
+                        "path keeps the fidelity's, so its centre and the CCD's first piles are reused")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--out", default=None, metavar="DIR", help="output folder (default reference/regenerated)")
     p.add_argument("--store", default=None, metavar="DIR", help="run store (default runs/ at the repository root)")
@@ -174,6 +177,9 @@ def run(args) -> int:
 
     if args.jobs is not None and args.jobs < 1:
         raise UserError(f"--jobs must be >= 1, got {args.jobs}")
+    ccd_piles = getattr(args, "ccd_piles", None)
+    if ccd_piles is not None and ccd_piles < 1:
+        raise UserError(f"--ccd-piles must be >= 1, got {ccd_piles}")
     outdir = Path(args.out) if args.out else ROOT / "reference" / "regenerated"
     store = Path(args.store) if args.store else ROOT / "runs"
     plot = getattr(args, "plot", None)
@@ -189,8 +195,8 @@ def run(args) -> int:
             print(f"wrote {path}", file=sys.stderr)
     beet_steel, source = beet_steel_values(outdir)
     print(f"beet–steel parameters for the beet–beet stage: {source}", file=sys.stderr)
-    generator = f"beetdem reproduce --{args.fidelity}"
-    settings = {"jobs": args.jobs, "beet_steel_source": source}
+    generator = f"beetdem reproduce --{args.fidelity}" + (f" --ccd-piles {ccd_piles}" if ccd_piles else "")
+    settings = {"jobs": args.jobs, "beet_steel_source": source, "ccd_piles": ccd_piles}
 
     def stage_done(stage, tables):
         for path in write_frames(stage_frames(tables), outdir, args.fidelity, beet_steel, generator,
@@ -198,7 +204,8 @@ def run(args) -> int:
             print(f"wrote {path} (after the {stage} stage)", file=sys.stderr)
 
     result = calibrate_beet_beet(args.fidelity, jobs=args.jobs, store=store / "beet-beet",
-                                 progress=True, beet_steel=beet_steel, on_stage=stage_done)
+                                 progress=True, beet_steel=beet_steel, on_stage=stage_done,
+                                 ccd_piles=ccd_piles)
     written = write_tables(result, outdir, generator=generator, settings=settings)
     written += write_power_table(outdir)
     for path in written:

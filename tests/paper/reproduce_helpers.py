@@ -1,11 +1,11 @@
 """``beetdem reproduce`` with fake pile runs, for the kill-and-resume acceptance test.
 
-Run as ``python3 -m tests.paper.reproduce_helpers OUT STORE`` (from the repository
+Run as ``python3 -m tests.paper.reproduce_helpers OUT STORE [OPTION ...]`` (from the repository
 root): replaces the cylinder-lifting and unloading runs of
 :mod:`beetdem.calibrate.beet_beet` by fakes (:func:`fake_angle`: a smooth function
 of e, μs, μr plus a seed-dependent wobble, 0.1 s of sleep per call) and runs
 ``beetdem reproduce --quick --skip-beet-steel --jobs 1 --no-plot --out OUT
---store STORE``: the real pipeline (path, extension rule, CCD, ANOVA, optimum,
+--store STORE [OPTION ...]``: the real pipeline (path, extension rule, CCD, ANOVA, optimum,
 iso-response set, tables, tolerance report) on fake simulations.  Every call
 appends ``"<tag> <run key>"`` to the file named by ``REPRODUCE_CALL_LOG``
 (tag from ``REPRODUCE_TAG``).
@@ -59,12 +59,13 @@ def fake_repose_pile_run(params) -> beet_beet.PileRun:
 def main(argv=None) -> int:
     from beetdem.cli import main as cli_main
 
-    out, store = (argv or sys.argv[1:])[:2]
+    args = list(argv or sys.argv[1:])
+    out, store, extra = args[0], args[1], args[2:]
     beet_beet.repose_run = fake_repose_run
     beet_beet.unloading_run = fake_unloading_run
     beet_beet.repose_pile_run = fake_repose_pile_run
     return cli_main(["reproduce", "--quick", "--skip-beet-steel", "--jobs", "1", "--no-plot",
-                     "--out", out, "--store", store])
+                     "--out", out, "--store", store, *extra])
 
 
 if __name__ == "__main__":

@@ -28,7 +28,7 @@ BEET_BEET_CHECKS = ("table5_best_group_near_measured", "table8_model_significant
                     "unloading_validation_recommended")
 
 
-SETS = {"full": "regenerated", "large": "regenerated/large"}
+SETS = {"full": "regenerated", "large": "regenerated/large", "large-ccd2": "regenerated/large_ccd2"}
 """Committed set -> folder under reference/ (a set whose table7.csv is absent is not committed yet)."""
 COMMITTED = [name for name, kind in SETS.items()
              if (reference_dir("regenerated").parent / kind / "table7.csv").is_file()]
@@ -178,7 +178,7 @@ def _steel(kind):
     return Interaction(s["restitution"], s["static_friction"], s["rolling_friction"])
 
 
-RESIMULATED = [pytest.param(SETS[name], id=name, marks=[pytest.mark.slow] if name == "large" else [])
+RESIMULATED = [pytest.param(SETS[name], id=name, marks=[pytest.mark.slow] if name.startswith("large") else [])
                for name in COMMITTED]
 
 
@@ -195,8 +195,10 @@ def test_a_committed_centre_point_is_reproduced_by_the_current_code(kind):
 
 def test_every_run_of_tables_5_and_7_is_the_mean_of_its_recorded_piles(kind, t7):
     t5 = load_table(kind, "table5")
-    piles = bb.PILES_PER_POINT[_meta("table7", kind)["fidelity"]]
-    for table in (t5, t7):
+    meta = _meta("table7", kind)
+    path_piles = bb.PILES_PER_POINT[meta["fidelity"]]
+    ccd_piles = meta["settings"].get("ccd_piles") or path_piles   # --ccd-piles, if the set used it
+    for table, piles in ((t5, path_piles), (t7, ccd_piles)):
         assert set(table.piles) == {piles}
         for _, row in table.iterrows():
             angles = [float(a) for a in str(row.pile_angles_deg).split(";")]
