@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from beetdem.bodies import BodyTemplate
+from beetdem.engine import fdot
 from beetdem.materials import BEET, BEET_BEET, BEET_STEEL, STEEL, Interaction, Material
 
 
@@ -55,7 +56,7 @@ class Scene:
         if template.material not in self.materials:
             raise ValueError(f"body material {template.material!r} is not one of {sorted(self.materials)}")
         q = np.asarray(orientation, dtype=np.float64).reshape(4)
-        norm = np.linalg.norm(q)
+        norm = fdot.norm(q)
         if not np.isfinite(norm) or norm == 0:
             raise ValueError(f"orientation must be a finite non-zero quaternion, got {q}")
         self.bodies.append(BodyPlacement(template, _vec3(position, "body position"), q / norm,

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from beetdem.engine import fdot
+
 from beetdem.engine.walls import (N_GEOM, WALL_CYLINDER, WALL_MESH, WALL_PLANE, CylinderWall,
                                   MeshWall, PlaneWall)
 
@@ -45,7 +47,7 @@ def _plane_groups(v: np.ndarray, f: np.ndarray, tol: float) -> np.ndarray:
     reps: list[tuple[np.ndarray, float]] = []
     for t, (n, d) in enumerate(zip(normals, offsets)):
         for g, (rn, rd) in enumerate(reps):
-            dot = float(np.dot(n, rn))
+            dot = fdot.dot(n, rn)
             if abs(abs(dot) - 1.0) < tol and abs(d - np.sign(dot) * rd) < 1e-7:
                 group[t] = g
                 break

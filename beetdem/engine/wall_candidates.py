@@ -30,6 +30,7 @@ wall in full (correct, only slower).
 import math
 
 from beetdem._jit import kernel, prange
+from beetdem.engine import fdot
 from beetdem.engine.wall_kernels import closest_point_triangle
 from beetdem.engine.walls import WALL_MESH, WALL_PLANE
 
@@ -67,7 +68,7 @@ def wall_speed_bounds(kind, motion, tri_start, tri_ref):
     import numpy as np
     out = np.zeros(len(kind))
     for w in range(len(kind)):
-        v, om = np.linalg.norm(motion[w, 0:3]), np.linalg.norm(motion[w, 3:6])
+        v, om = fdot.norm(motion[w, 0:3]), fdot.norm(motion[w, 3:6])
         if kind[w] != WALL_MESH:
             out[w] = np.inf if om > 0 else v
             continue

@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from beetdem.engine import fdot
+
 WALL_PLANE, WALL_CYLINDER, WALL_MESH = 0, 1, 2
 N_GEOM = 8  # plane: point(3) normal(3); cylinder: base(3) axis(3) radius height
 N_MOTION = 11  # velocity(3) omega(3) pivot(3) start stop
@@ -21,7 +23,7 @@ N_MOTION = 11  # velocity(3) omega(3) pivot(3) start stop
 
 def _unit(v, what: str) -> np.ndarray:
     v = np.asarray(v, dtype=np.float64).reshape(3)
-    n = np.linalg.norm(v)
+    n = fdot.norm(v)
     if not np.isfinite(n) or n == 0:
         raise ValueError(f"{what} must be a finite non-zero 3-vector, got {v}")
     return v / n
@@ -137,7 +139,7 @@ def rectangle(center, normal, u_axis, length: float, width: float, **kw) -> Mesh
         raise ValueError(f"plate length and width must be > 0 m, got {length}, {width}")
     n = _unit(normal, "plate normal")
     u = _vec(u_axis, "plate u axis")
-    u = _unit(u - np.dot(u, n) * n, "plate u axis (not parallel to the normal)")
+    u = _unit(u - fdot.dot(u, n) * n, "plate u axis (not parallel to the normal)")
     w = np.cross(n, u)
     c = _vec(center, "plate centre")
     hl, hw = 0.5 * length, 0.5 * width

@@ -13,6 +13,8 @@ from typing import Callable
 
 import numpy as np
 
+from beetdem.engine import fdot
+
 __all__ = [
     "Phase", "PhaseRecord", "run_phases", "perturbed_orientation", "quat_multiply",
     "quat_from_axis_angle", "rotate", "lowest_point_offset", "lowest_point_height",
@@ -58,7 +60,7 @@ def quat_multiply(a, b) -> np.ndarray:
 def quat_from_axis_angle(axis, angle: float) -> np.ndarray:
     """Unit quaternion of a rotation by ``angle`` [rad] about ``axis``."""
     axis = np.asarray(axis, float)
-    n = np.linalg.norm(axis)
+    n = fdot.norm(axis)
     if n == 0.0:
         return np.array([1.0, 0.0, 0.0, 0.0])
     half = 0.5 * angle
@@ -67,11 +69,12 @@ def quat_from_axis_angle(axis, angle: float) -> np.ndarray:
 
 def rotate(quat, vectors) -> np.ndarray:
     """Rotate body-frame ``vectors`` (n, 3) by the unit quaternion ``quat`` (w, x, y, z)."""
-    w, x, y, z = np.asarray(quat, float) / np.linalg.norm(quat)
+    w, x, y, z = np.asarray(quat, float) / fdot.norm(np.asarray(quat, float))
     rot = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
-    return np.asarray(vectors, float) @ rot.T
+    v = np.asarray(vectors, float)   # (R·vᵢ)ⱼ with fdot.dot: the same rounding on every CPU
+    return np.array([[fdot.dot(row, r) for r in rot] for row in v.reshape(-1, 3)]).reshape(v.shape)
 
 
 def perturbed_orientation(base, seed: int, sigma: float) -> np.ndarray:
@@ -86,11 +89,11 @@ def perturbed_orientation(base, seed: int, sigma: float) -> np.ndarray:
     if not (math.isfinite(sigma) and sigma >= 0):
         raise ValueError(f"orientation perturbation sigma must be >= 0 rad, got {sigma}")
     base = np.asarray(base, float)
-    base = base / np.linalg.norm(base)
+    base = base / fdot.norm(base)
     if sigma == 0.0:
         return base
     phi = sigma * np.random.default_rng(int(seed)).standard_normal(3)
-    return quat_multiply(quat_from_axis_angle(phi, float(np.linalg.norm(phi))), base)
+    return quat_multiply(quat_from_axis_angle(phi, fdot.norm(phi)), base)
 
 
 # ---- lowest points -------------------------------------------------------------------------
@@ -98,7 +101,7 @@ def lowest_point_offset(template, quat, direction=(0.0, 0.0, 1.0)) -> float:
     """min over elements of (R·cᵢ)·n − rᵢ: how far the body's lowest surface point lies
     below its centre of mass along the unit ``direction`` n (negative number) [m]."""
     n = np.asarray(direction, float)
-    n = n / np.linalg.norm(n)
+    n = n / fdot.norm(n)
     centres = rotate(quat, template.offsets)
     return float(np.min(centres @ n - template.radii))
 
@@ -108,7 +111,7 @@ def lowest_point_height(sim, body: int = 0, point=(0.0, 0.0, 0.0), normal=(0.0, 
     minᵢ ((xᵢ − p)·n − rᵢ) over the body's element spheres (exact for a union of spheres)."""
     a, b = sim.body_elem_start[body], sim.body_elem_start[body + 1]
     n = np.asarray(normal, float)
-    n = n / np.linalg.norm(n)
+    n = n / fdot.norm(n)
     return float(np.min((sim.elem_pos[a:b] - np.asarray(point, float)) @ n - sim.elem_radius[a:b]))
 
 
