@@ -86,6 +86,22 @@ def test_template_mass_is_the_mesh_volume_times_density(built):
     assert t.mass == pytest.approx(built["quality"].mesh_volume * BEET.density, rel=1e-12)
 
 
+def _blas_fuses_like_the_machines_that_made_the_geometry() -> bool:
+    """True where numpy's 1-D dot (OpenBLAS ddot) rounds as a chain of fused multiply–adds,
+    as it did on the AVX-512 machines that generated reference/geometry (NOTES.md, "Results
+    that depended on the CPU"); on AVX2 machines it does not."""
+    from beetdem.engine import fdot
+
+    rng = np.random.default_rng(0)
+    return all(float(q @ q) == fdot.dot(q, q) for q in rng.standard_normal((64, 4)))
+
+
+@pytest.mark.skipif(not _blas_fuses_like_the_machines_that_made_the_geometry(), reason=(
+    "here OpenBLAS's kernels do not fuse multiply-adds as on the AVX-512 machines that generated "
+    "reference/geometry: the principal frame differs in its last bits and the generator's discrete "
+    "choices (voxels inside, greedy spheres) follow them (on an AMD AVX2 machine, sphere 2 came out "
+    "43.65 instead of 43.34 mm). Every run reads the committed files; the claims above are checked "
+    "on this machine's own build (NOTES.md, 'Results that depended on the CPU')"))
 def test_committed_files_are_what_the_generator_writes(built):
     for name in (MESH_FILE, CLUMP_FILE, PAIR_FILE):
         assert (REFERENCE_DIR / name).read_bytes() == built[{MESH_FILE: "mesh", CLUMP_FILE: "clump",
