@@ -41,7 +41,7 @@ def kind(request):
 
 VERIFICATION_TABLES = ("beet_beet_optimum", "beet_beet_validation")
 """Written by the last stage (verification and unloading runs); a set committed after its
-CCD stage alone (the large set, NOTES.md) lacks them until that stage is run."""
+CCD stage alone (the large set until 2026-12-21, NOTES.md) lacks them until that stage is run."""
 
 
 def _needs(kind, *names):
@@ -151,11 +151,17 @@ KNOWN_FAILURES = {"full": {   # full fidelity (250 beets, 0.45 m, 50 mm/s, 3 pil
                             "cone: 17.70 deg at the Eq. 10 optimum, 44.3 % below 31.76; its angle still rises "
                             "with the number of beets (NOTES.md, test_unloading_study.py)",
     "unloading_validation_recommended": "as unloading_validation: 16.97 deg, 46.6 %, at the recommended set",
-}, "large": {   # one 1000-beet pile per run, `beetdem reproduce --large` 04:03-06:06 UTC 2026-12-14 (NOTES.md)
+}, "large": {   # one 1000-beet pile per run, `beetdem reproduce --large` 04:03-06:06 UTC 2026-12-14; verification and unloading 22:51-23:24 UTC 2026-12-21 (NOTES.md)
     "table8_model_significant": "large fidelity, 1 pile per run: Model F = 3.48, p = 0.021 (full: 0.82) - "
                                 "resolved at 5 %, not at the acceptance's 1 %; the nine centre piles spread "
                                 "1.39 deg (pure-error mean square 6.26 in Y); beet_beet_power.csv: 2 piles "
                                 "per run for 80 % power",
+    "repose_iso_recommended_reproduces_measured": "recommended iso point (0.356, 0.538, 0.037): 33.29, 35.52, "
+                                                  "33.22 deg, mean 34.01 +- 1.31 (8.28 %); the angle surface "
+                                                  "(p = 0.10) predicts 31.45 there",
+    "unloading_validation": "the 1000-beet unloading design forms a dome, not a converged cone (as in the full "
+                            "set): 15.94, 15.41, 14.43 deg, mean 15.26 at the Eq. 10 optimum, 52.0 % below 31.76",
+    "unloading_validation_recommended": "as unloading_validation: 14.01 deg, 55.9 %, at the recommended set",
 }}
 """Committed set -> claim -> why it fails (a strict xfail: it must fail, and for that reason)."""
 
