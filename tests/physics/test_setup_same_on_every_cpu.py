@@ -5,7 +5,6 @@ AVX2 machine, and a pile built from it ended elsewhere."""
 
 from __future__ import annotations
 
-import hashlib
 import os
 import subprocess
 import sys
@@ -112,4 +111,3 @@ def test_dot_of_vectors_of_different_lengths_is_refused():
 
 def test_norm_is_the_euclidean_norm():
     assert fdot.norm([3.0, 4.0]) == 5.0 and fdot.norm([1.0, 2.0, 2.0]) == 3.0
-    assert hashlib.sha256(b"").hexdigest()  # (hashlib used by the subprocess scene)
