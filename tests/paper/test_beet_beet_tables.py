@@ -2,10 +2,12 @@
 their internal consistency, the paper's claims under reference/tolerances.toml, and
 two runs re-simulated to show they come from the current code.
 
-Two committed sets, each test run on both: ``full`` (reference/regenerated: three 250-beet
-piles per run, the one-hour preview) and ``large`` (reference/regenerated/large: one
-1000-beet pile per run, NOTES.md "Large fidelity"; its re-simulations take about 7 minutes
-of one core each and run under ``-m slow``)."""
+Three committed sets, each test run on all: ``full`` (reference/regenerated: three 250-beet
+piles per run, the one-hour preview), ``large`` (reference/regenerated/large: one
+1000-beet pile per run, NOTES.md "Large fidelity") and ``large-ccd2``
+(reference/regenerated/large_ccd2: the large set's path with two 1000-beet piles per CCD run,
+NOTES.md "two piles per CCD run").  The large sets' re-simulations take about 7 minutes of
+one core each and run under ``-m slow``."""
 
 import json
 
@@ -162,6 +164,19 @@ KNOWN_FAILURES = {"full": {   # full fidelity (250 beets, 0.45 m, 50 mm/s, 3 pil
     "unloading_validation": "the 1000-beet unloading design forms a dome, not a converged cone (as in the full "
                             "set): 15.94, 15.41, 14.43 deg, mean 15.26 at the Eq. 10 optimum, 52.0 % below 31.76",
     "unloading_validation_recommended": "as unloading_validation: 14.01 deg, 55.9 %, at the recommended set",
+}, "large-ccd2": {   # two 1000-beet piles per CCD run, `beetdem reproduce --large --ccd-piles 2`, declared 2026-12-21 21:40 UTC; finished 01:19 UTC 2026-12-22 (NOTES.md)
+    "table8_model_significant": "two piles per CCD run: Model F = 1.15, p = 0.40 (one pile: 0.021) - the 23 "
+                                "pairs give a pile sd of 1.59 deg (the large set's nine centre piles: 1.39); "
+                                "eight of the nine centre means lie above 31.41 deg, so the absolute error no "
+                                "longer folds there and its pure-error mean square doubles (6.26 -> 13.05); "
+                                "beet_beet_power.csv: no number of piles gives the Y model 80 % power",
+    "repose_iso_recommended_reproduces_measured": "recommended iso point (0.351, 0.532, 0.031): 33.63, 29.63, "
+                                                  "32.30 deg, mean 31.85, sd 2.04 (1.41 %); the angle surface "
+                                                  "(p = 0.12) predicts 31.37 there",
+    "unloading_validation": "the 1000-beet unloading design forms a dome, not a converged cone (as in the full "
+                            "and large sets): 15.73, 18.26, 14.22 deg, mean 16.07 at the Eq. 10 optimum, "
+                            "49.4 % below 31.76",
+    "unloading_validation_recommended": "as unloading_validation: 14.93 deg, 53.0 %, at the recommended set",
 }}
 """Committed set -> claim -> why it fails (a strict xfail: it must fail, and for that reason)."""
 

@@ -58,6 +58,9 @@ def test_every_ccd_runs_first_pile_is_the_large_sets_pile():
         assert _pile_angles(a)[0] == pytest.approx(_pile_angles(b)[0], abs=1e-4)
 
 
+@pytest.mark.xfail(strict=True, reason="the nine centre means of two piles spread 1.18 deg against the large set's "
+                   "1.39 deg for single piles: variance ratio 1.39, below the F point 3.44 (the second piles "
+                   "alone spread 1.75 deg)")
 def test_two_piles_per_run_spread_less_at_the_centre_than_one():
     """Reading (2): the large set's nine centre piles against these nine centre means of two,
     a one-sided F test at 5 % (df 8, 8; 95 % point 3.44); independent piles predict a ratio
