@@ -205,13 +205,20 @@ RESIMULATED = [pytest.param(SETS[name], id=name, marks=[pytest.mark.slow] if nam
 
 @pytest.mark.parametrize("kind", RESIMULATED)
 def test_a_committed_centre_point_is_reproduced_by_the_current_code(kind):
+    """The last pile of the first centre run (in the two-pile set the new pile; its first
+    pile is the large set's, re-simulated there), through the pipeline's step fallback, which
+    must land on the recorded time step."""
     t7 = load_table(kind, "table7")
     meta = _meta("table7", kind)
     run = t7[(t7.A_coded == 0) & (t7.B_coded == 0) & (t7.C_coded == 0)].iloc[0]
+    seeds = [int(s) for s in str(run.seeds).split(";")]
+    assert seeds == bb.pile_seeds(int(run.seed), len(seeds))
     p = with_beet_beet(repose_params(meta["fidelity"], beet_steel=_steel(kind)), run.restitution,
-                       run.static_friction, run.rolling_friction, seed=int(run.seed))
-    first_pile = float(str(run.pile_angles_deg).split(";")[0])
-    assert run_repose(p).angle_deg == pytest.approx(first_pile, abs=2e-3)
+                       run.static_friction, run.rolling_friction, seed=seeds[-1])
+    last_pile = float(str(run.pile_angles_deg).split(";")[-1])
+    result, used = bb.with_step_fallback(run_repose, p)
+    assert used.dt_fraction == pytest.approx(float(str(run.pile_dt_fractions).split(";")[-1]))
+    assert result.angle_deg == pytest.approx(last_pile, abs=2e-3)
 
 
 def test_every_run_of_tables_5_and_7_is_the_mean_of_its_recorded_piles(kind, t7):
