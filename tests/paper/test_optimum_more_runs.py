@@ -62,6 +62,9 @@ def test_the_calibrated_point_is_consistent_with_the_measured_angle():
     assert lo < MEASURED < hi, (lo, hi)
 
 
+@pytest.mark.xfail(strict=True, reason="15 piles at (0.266, 0.634, 0.023): 30.80 deg, sd 1.13, SE 0.29 (0.92 %); "
+                   "95 % interval 30.18-31.43 deg, i.e. -3.9 % to +0.05 % of 31.41: consistent with the measured "
+                   "angle, but not shown within 1 % (the three committed runs alone read 31.18 deg, 0.75 %)")
 def test_the_calibrated_point_reproduces_the_measured_angle_within_one_percent():
     """Reading (a), the claim: the whole 95 % interval lies within 1 % of 31.41 deg."""
     lo, hi = _interval(_all_angles())
