@@ -22,7 +22,6 @@ import argparse
 import datetime as _dt
 import json
 import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -30,16 +29,13 @@ import numpy as np
 import pandas as pd
 
 from beetdem.calibrate import beet_beet as bb
+from beetdem.calibrate.beet_beet_tables import git_state
 from beetdem.calibrate.runner import run_many
 from beetdem.experiments.repose import repose_params, with_beet_beet
 from beetdem.materials import Interaction
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT_NAME = "optimum_more_runs.csv"
-
-
-def _git_commit() -> str:
-    return subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
 
 
 def _optimum(set_dir: Path) -> tuple[np.ndarray, list[int], str]:
@@ -120,7 +116,7 @@ def _write(set_dir, rows, seeds, not_run, x, committed_seeds, fidelity, steel, a
             "finished_seeds": [r["seed"] for r in rows], "not_run_seeds": not_run,
             "beet_steel": {"restitution": steel.restitution, "static_friction": steel.static_friction,
                            "rolling_friction": steel.rolling_friction},
-            "code_version": bb.code_version(), "git": {"commit": _git_commit()},
+            "code_version": bb.code_version(), "git": git_state(ROOT),
             "jobs": args.jobs, "latest_start_utc": args.latest_start,
             "started_utc": started.isoformat(timespec="seconds"),
             "written_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
