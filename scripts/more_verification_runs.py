@@ -96,7 +96,8 @@ def main(argv=None) -> int:
                              dt_fraction=r.dt_fraction, retained_beets=r.retained_beets,
                              wall_seconds=r.wall_seconds, fidelity=fidelity))
         _write(set_dir, rows, seeds, [], x, committed_seeds, fidelity, steel, args, started, load_before)
-    _write(set_dir, rows, seeds, not_run, x, committed_seeds, fidelity, steel, args, started, load_before)
+    if not_run:   # the clock cut the study: say which piles were not started
+        _write(set_dir, rows, seeds, not_run, x, committed_seeds, fidelity, steel, args, started, load_before)
     angles = np.array([r["simulated_angle_deg"] for r in rows])
     print(f"{len(rows)} piles at ({x[0]:g}, {x[1]:g}, {x[2]:g}): "
           + (f"mean {angles.mean():.2f} deg, sd {angles.std(ddof=1):.2f} deg" if len(rows) > 1 else "")
