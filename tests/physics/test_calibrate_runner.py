@@ -131,6 +131,39 @@ def test_exported_json_records_resume_a_store_on_another_machine(tmp_path):
         ResultStore(tmp_path / "v", code_version="v1").export_json_records(tmp_path / "x")
 
 
+
+def _export_script():
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[2] / "scripts" / "export_run_records.py"
+    spec = importlib.util.spec_from_file_location("export_run_records", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_export_script_leaves_out_records_another_set_committed_and_says_which_code(tmp_path):
+    """scripts/export_run_records.py --skip-present-in DIR --meta: only the records not yet in
+    DIR are written, and OUT.meta.json names the store folder's code version and the count."""
+    store_dir = tmp_path / "runs" / "beet-beet" / "abc123"
+    store = ResultStore(store_dir)
+    for p in PARAMS[:4]:
+        store.put(toy_experiment, p, toy_experiment(p))
+    store.close()
+    older = tmp_path / "older"
+    written = ResultStore(tmp_path / "a0")
+    for p in PARAMS[:2]:
+        written.put(toy_experiment, p, toy_experiment(p))
+    written.export_json_records(older)
+    out = tmp_path / "set" / "runs"
+    script = _export_script()
+    assert script.main([str(store_dir), str(out), "--skip-present-in", str(older), "--meta"]) == 0
+    names = sorted(p.name for p in out.glob("*.json"))
+    assert names == sorted(f"{run_key(toy_experiment, p)}.json" for p in PARAMS[2:4])
+    meta = json.loads((tmp_path / "set" / "runs.meta.json").read_text())
+    assert meta["code_version"] == "abc123" and meta["records"] == 2
+    assert script.main([str(store_dir), str(out), "--skip-present-in", str(tmp_path / "nowhere")]) == 2
+
 def test_the_key_depends_on_the_function_and_every_field():
     keys = {run_key(toy_experiment, ToyParams(1)), run_key(failing_experiment, ToyParams(1)),
             run_key(toy_experiment, ToyParams(1, scale=1.0000001)),
