@@ -2,11 +2,13 @@
 their internal consistency, the paper's claims under reference/tolerances.toml, and
 two runs re-simulated to show they come from the current code.
 
-Three committed sets, each test run on all: ``full`` (reference/regenerated: three 250-beet
+The committed sets, each test run on all: ``full`` (reference/regenerated: three 250-beet
 piles per run, the one-hour preview), ``large`` (reference/regenerated/large: one
 1000-beet pile per run, NOTES.md "Large fidelity") and ``large-ccd2``
 (reference/regenerated/large_ccd2: the large set's path with two 1000-beet piles per CCD run,
-NOTES.md "two piles per CCD run").  The large sets' re-simulations take about 7 minutes of
+NOTES.md "two piles per CCD run"); ``large-ccd10`` (reference/regenerated/large_ccd10, ten piles
+per CCD run, declared 2026-12-22 and running over several sessions: absent until its Table 7 is
+written, NOTES.md "ten piles per CCD run").  The large sets' re-simulations take about 7 minutes of
 one core each and run under ``-m slow``."""
 
 import json
@@ -30,7 +32,8 @@ BEET_BEET_CHECKS = ("table5_best_group_near_measured", "table8_model_significant
                     "unloading_validation_recommended")
 
 
-SETS = {"full": "regenerated", "large": "regenerated/large", "large-ccd2": "regenerated/large_ccd2"}
+SETS = {"full": "regenerated", "large": "regenerated/large", "large-ccd2": "regenerated/large_ccd2",
+        "large-ccd10": "regenerated/large_ccd10"}
 """Committed set -> folder under reference/ (a set whose table7.csv is absent is not committed yet)."""
 COMMITTED = [name for name, kind in SETS.items()
              if (reference_dir("regenerated").parent / kind / "table7.csv").is_file()]
@@ -183,7 +186,7 @@ KNOWN_FAILURES = {"full": {   # full fidelity (250 beets, 0.45 m, 50 mm/s, 3 pil
 
 @pytest.mark.parametrize("name", BEET_BEET_CHECKS)
 def test_beet_beet_claims_hold_under_reference_tolerances(request, kind, name):
-    known = KNOWN_FAILURES[next(k for k, v in SETS.items() if v == kind)]
+    known = KNOWN_FAILURES.get(next(k for k, v in SETS.items() if v == kind), {})
     if name in known:
         request.applymarker(pytest.mark.xfail(strict=True, reason=known[name]))
     check = next(c for c in load_checks() if c["name"] == name)
