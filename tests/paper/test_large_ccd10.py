@@ -6,8 +6,6 @@ by test_beet_beet_tables.py; here, that it is the declared design, reading (2) (
 which the set was sized for) and reading (3) (the centre means' spread).  When the set finishes,
 a reading that fails becomes a strict xfail with its numbers; none is changed otherwise."""
 
-import json
-
 import numpy as np
 import pytest
 from scipy import stats
@@ -16,6 +14,7 @@ from beetdem.calibrate import beet_beet as bb
 from beetdem.reference import load_table, reference_dir
 from beetdem.stats import fit_quadratic_surface
 from beetdem.stats.anova import anova
+from tests.paper.committed_sets import centre_runs, pile_angles, set_meta
 
 CCD10, CCD2, LARGE = "regenerated/large_ccd10", "regenerated/large_ccd2", "regenerated/large"
 PILES = 10
@@ -26,29 +25,17 @@ pytestmark = [pytest.mark.paper, pytest.mark.skipif(
     reason="the ten-pile CCD set is not finished yet (NOTES.md, \"ten piles per CCD run\")")]
 
 
-def _meta(kind, name):
-    return json.loads((reference_dir(kind) / f"{name}.meta.json").read_text())
-
-
-def _centre(t7):
-    return t7[(t7.A_coded == 0) & (t7.B_coded == 0) & (t7.C_coded == 0)]
-
-
-def _pile_angles(row):
-    return [float(a) for a in str(row.pile_angles_deg).split(";")]
-
-
 def _rows(t8):
     return {r.source: r for r in t8}
 
 
 def test_the_set_is_the_declared_design():
     for name in ("table5", "table6", "table7", "table8", "beet_beet_eq9"):
-        meta = _meta(CCD10, name)
+        meta = set_meta(CCD10, name)
         assert meta["fidelity"] == "large" and meta["generator"] == "beetdem reproduce --large --ccd-piles 10", name
         assert meta["settings"]["ccd_piles"] == PILES, name
-        assert meta["code_version"] == _meta(LARGE, "table7")["code_version"], name
-        assert meta["beet_steel"] == _meta(LARGE, "table7")["beet_steel"], name
+        assert meta["code_version"] == set_meta(LARGE, "table7")["code_version"], name
+        assert meta["beet_steel"] == set_meta(LARGE, "table7")["beet_steel"], name
     assert set(load_table(CCD10, "table7").piles) == {PILES}
 
 
@@ -63,8 +50,8 @@ def test_every_ccd_runs_first_two_piles_are_the_committed_sets_piles():
     assert list(ours.seed) == list(one.seed) == list(two.seed)
     for (_, a), (_, b), (_, c) in zip(ours.iterrows(), one.iterrows(), two.iterrows()):
         assert [int(s) for s in str(a.seeds).split(";")] == bb.pile_seeds(int(a.seed), PILES)
-        assert _pile_angles(a)[0] == pytest.approx(_pile_angles(b)[0], abs=1e-4)
-        assert _pile_angles(a)[:2] == pytest.approx(_pile_angles(c), abs=1e-4)
+        assert pile_angles(a)[0] == pytest.approx(pile_angles(b)[0], abs=1e-4)
+        assert pile_angles(a)[:2] == pytest.approx(pile_angles(c), abs=1e-4)
 
 
 def test_the_angle_model_is_significant_at_1_percent_without_lack_of_fit():
@@ -80,8 +67,8 @@ def test_the_angle_model_is_significant_at_1_percent_without_lack_of_fit():
 def test_ten_piles_per_run_spread_less_at_the_centre_than_one():
     """Reading (3): the large set's nine centre piles against these nine centre means of ten,
     one-sided F test at 5 % (df 8, 8; F > 3.44).  Independent piles predict sd 1.62/sqrt(10)."""
-    one = _centre(load_table(LARGE, "table7")).simulated_angle_deg.to_numpy()
-    ten = _centre(load_table(CCD10, "table7")).simulated_angle_deg.to_numpy()
+    one = centre_runs(load_table(LARGE, "table7")).simulated_angle_deg.to_numpy()
+    ten = centre_runs(load_table(CCD10, "table7")).simulated_angle_deg.to_numpy()
     assert len(one) == len(ten) == 9
     ratio = np.var(one, ddof=1) / np.var(ten, ddof=1)
     assert ratio > stats.f.ppf(0.95, 8, 8), (ratio, np.std(ten, ddof=1), POOLED_ONE_PILE_SD / np.sqrt(PILES))

@@ -13,6 +13,7 @@ from scipy import stats
 
 from beetdem.calibrate import beet_beet as bb
 from beetdem.reference import load_table, reference_dir
+from tests.paper.committed_sets import centre_runs, pile_angles, set_meta
 
 CCD2, LARGE = "regenerated/large_ccd2", "regenerated/large"
 pytestmark = [pytest.mark.paper, pytest.mark.skipif(
@@ -20,25 +21,13 @@ pytestmark = [pytest.mark.paper, pytest.mark.skipif(
     reason="the two-pile CCD set is not committed yet (NOTES.md, \"two piles per CCD run\")")]
 
 
-def _meta(kind, name):
-    return json.loads((reference_dir(kind) / f"{name}.meta.json").read_text())
-
-
-def _centre(t7):
-    return t7[(t7.A_coded == 0) & (t7.B_coded == 0) & (t7.C_coded == 0)]
-
-
-def _pile_angles(row):
-    return [float(a) for a in str(row.pile_angles_deg).split(";")]
-
-
 def test_the_set_is_the_declared_design():
     for name in ("table5", "table6", "table7", "table8", "beet_beet_eq9"):
-        meta = _meta(CCD2, name)
+        meta = set_meta(CCD2, name)
         assert meta["fidelity"] == "large" and meta["generator"] == "beetdem reproduce --large --ccd-piles 2", name
         assert meta["settings"]["ccd_piles"] == 2 and meta["settings"]["jobs"] == 2, name
-        assert meta["code_version"] == _meta(LARGE, "table7")["code_version"], name
-        assert meta["beet_steel"] == _meta(LARGE, "table7")["beet_steel"], name
+        assert meta["code_version"] == set_meta(LARGE, "table7")["code_version"], name
+        assert meta["beet_steel"] == set_meta(LARGE, "table7")["beet_steel"], name
     assert set(load_table(CCD2, "table7").piles) == {2}
 
 
@@ -55,7 +44,7 @@ def test_every_ccd_runs_first_pile_is_the_large_sets_pile():
         assert np.allclose([a.restitution, a.static_friction, a.rolling_friction],
                            [b.restitution, b.static_friction, b.rolling_friction])
         assert [int(s) for s in str(a.seeds).split(";")] == bb.pile_seeds(int(a.seed), 2)
-        assert _pile_angles(a)[0] == pytest.approx(_pile_angles(b)[0], abs=1e-4)
+        assert pile_angles(a)[0] == pytest.approx(pile_angles(b)[0], abs=1e-4)
 
 
 @pytest.mark.xfail(strict=True, reason="the nine centre means of two piles spread 1.18 deg against the large set's "
@@ -66,8 +55,8 @@ def test_two_piles_per_run_spread_less_at_the_centre_than_one():
     a one-sided F test at 5 % (df 8, 8; 95 % point 3.44); independent piles predict a ratio
     of 2, so this fails unless the draw is favourable — a halved variance needs more than
     nine runs a side to be resolved."""
-    one = _centre(load_table(LARGE, "table7")).simulated_angle_deg.to_numpy()
-    two = _centre(load_table(CCD2, "table7")).simulated_angle_deg.to_numpy()
+    one = centre_runs(load_table(LARGE, "table7")).simulated_angle_deg.to_numpy()
+    two = centre_runs(load_table(CCD2, "table7")).simulated_angle_deg.to_numpy()
     assert len(one) == len(two) == 9
     ratio = np.var(one, ddof=1) / np.var(two, ddof=1)
     assert ratio > stats.f.ppf(0.95, 8, 8), ratio
@@ -75,7 +64,7 @@ def test_two_piles_per_run_spread_less_at_the_centre_than_one():
 
 def test_the_pure_error_is_the_spread_of_the_nine_centre_means():
     t7, t8 = load_table(CCD2, "table7"), load_table(CCD2, "table8").set_index("source")
-    y = _centre(t7).relative_error_Y_pct.to_numpy()
+    y = centre_runs(t7).relative_error_Y_pct.to_numpy()
     assert t8.loc["Pure error", "sum_of_squares"] == pytest.approx(np.sum((y - y.mean()) ** 2), rel=1e-4)
 
 
@@ -94,7 +83,7 @@ def test_the_committed_run_records_are_the_second_piles(tmp_path):
     for _, row in t7.iterrows():
         rec = by_seed[int(row.seed) + bb.SEED_STRIDE]
         assert (rec["params"]["n_beets"], rec["params"]["fidelity"]) == (1000, "large")
-        assert rec["result"]["angle_deg"] == pytest.approx(_pile_angles(row)[1], abs=1e-4)
+        assert rec["result"]["angle_deg"] == pytest.approx(pile_angles(row)[1], abs=1e-4)
     for p in [*folder.glob("*.json"), *(reference_dir(LARGE) / "runs").glob("*.json")]:
         shutil.copy(p, tmp_path)
     assert len(ResultStore(tmp_path)) == len(records) + 34
