@@ -11,6 +11,7 @@ import pytest
 
 from beetdem.calibrate import beet_beet as bb
 from beetdem.reference import reference_dir
+from tests.paper.committed_sets import set_meta
 
 DECLARED_CODE_VERSION = "5af0131ae135"
 NEW_PILES = range(2, 10)   # piles 0 and 1 are the large and two-pile sets' records
@@ -45,10 +46,9 @@ def _first_piles():
 def test_every_committed_pile_was_made_by_the_declared_code():
     """The records come from the store folder of the declared code version (the sidecar says
     which, and which commit ran them), and each is filed under its own inputs' key."""
-    meta = json.loads((reference_dir("regenerated") / "large_ccd10" / "runs.meta.json").read_text())
+    meta = set_meta("regenerated/large_ccd10", "runs")
     assert meta["code_version"] == DECLARED_CODE_VERSION
-    large = json.loads((reference_dir("regenerated/large") / "table7.meta.json").read_text())
-    assert large["code_version"] == DECLARED_CODE_VERSION
+    assert set_meta("regenerated/large", "table7")["code_version"] == DECLARED_CODE_VERSION
     assert meta["records"] == len(NEW)
     for key, rec in NEW.items():
         assert rec["fn"] == "beetdem.calibrate.beet_beet.repose_run", key

@@ -3,8 +3,6 @@
 the two-pile set's Eq. 10 optimum", declared 2026-12-22 01:55 UTC before any of its runs):
 the declared design, and the declared readings (a) and (b)."""
 
-import json
-
 import numpy as np
 import pytest
 from scipy import stats
@@ -13,6 +11,7 @@ from beetdem.calibrate import beet_beet as bb
 from beetdem.experiments.repose import repose_params, with_beet_beet
 from beetdem.materials import Interaction
 from beetdem.reference import load_table, reference_dir
+from tests.paper.committed_sets import set_meta
 
 CCD2 = "regenerated/large_ccd2"
 MEASURED = 31.41
@@ -22,7 +21,7 @@ pytestmark = [pytest.mark.paper, pytest.mark.skipif(
 
 
 def _meta(name):
-    return json.loads((reference_dir(CCD2) / f"{name}.meta.json").read_text())
+    return set_meta(CCD2, name)
 
 
 def _committed():
