@@ -4,6 +4,8 @@
     python3 scripts/more_verification_runs.py reference/regenerated/large_ccd2 --runs 12 --jobs 2 \
         [--latest-start 02:58] [--store DIR]
 
+The set folder must have a declared study (``STUDIES``: the two-pile and the ten-pile sets).
+
 Reads the set's optimum (``beet_beet_optimum.csv``, rows ``eq10_optimum``: e, μs, μr and the
 seeds of its committed runs), its fidelity and its beet–steel values (``table7.meta.json``),
 and runs ``--runs`` more cylinder-lifting piles there with the verification family's next seeds,
@@ -36,6 +38,9 @@ from beetdem.materials import Interaction
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT_NAME = "optimum_more_runs.csv"
+# the declared studies (NOTES.md) by set folder: a set without one is refused
+STUDIES = {"large_ccd2": "NOTES.md, 'More verification runs at the two-pile set's Eq. 10 optimum'",
+           "large_ccd10": "NOTES.md, 'More verification runs at the ten-pile set's Eq. 10 optimum'"}
 
 
 def _optimum(set_dir: Path) -> tuple[np.ndarray, list[int], str]:
@@ -73,6 +78,8 @@ def main(argv=None) -> int:
     if args.runs < 1 or args.jobs < 1:
         parser.error("--runs and --jobs must be positive")
     set_dir = Path(args.set_dir)
+    if set_dir.name not in STUDIES:
+        parser.error(f"no declared study for {set_dir.name!r} (NOTES.md); declared: {sorted(STUDIES)}")
     x, committed_seeds, fidelity = _optimum(set_dir)
     steel = _beet_steel(set_dir)
     base = repose_params(fidelity, beet_steel=steel)
@@ -111,7 +118,7 @@ def _write(set_dir, rows, seeds, not_run, x, committed_seeds, fidelity, steel, a
     meta = {"file": OUT_NAME,
             "generator": "scripts/more_verification_runs.py",
             "command": " ".join(["python3", "scripts/more_verification_runs.py", *sys.argv[1:]]),
-            "study": "NOTES.md, 'More verification runs at the two-pile set's Eq. 10 optimum'",
+            "study": STUDIES[set_dir.name],
             "point": [float(v) for v in x], "fidelity": fidelity,
             "committed_runs_seeds": committed_seeds, "seeds": seeds,
             "finished_seeds": [r["seed"] for r in rows], "not_run_seeds": not_run,
