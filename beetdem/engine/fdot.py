@@ -10,8 +10,12 @@ functions compute that loop as the SkylakeX kernel does, a chain of correctly ro
 fused multiply–adds from 0, on any CPU: on the AVX-512 machines where beetdem's
 committed runs were made they return what ``numpy`` returned there, bit for bit.
 
-Scene set-up only (a few numbers per body or wall), not for kernels: ``fma`` is exact
-rational arithmetic where ``math.fma`` (Python ≥ 3.13) is missing.
+Scene set-up only (a few numbers per body or wall), not for kernels.  Where ``math.fma``
+(Python ≥ 3.13) is missing, ``fma`` splits a·b exactly into two doubles (Dekker's product) and
+rounds their sum with the addend once (``math.fsum``, correctly rounded); exact rational
+arithmetic (:func:`_fma_exact`, ~40× slower) remains for the operands where that split is not
+exact (zero excepted: very large or very small magnitudes) and is the reference the tests hold
+the fast path to.
 """
 
 from __future__ import annotations
@@ -33,7 +37,45 @@ def _fma_exact(a: float, b: float, c: float) -> float:
         return math.inf if exact > 0 else -math.inf
 
 
-fma = getattr(math, "fma", _fma_exact)
+_SPLITTER = 134217729.0   # 2**27 + 1: Veltkamp's split of a double into two halves of ≤ 26 bits
+_SPLIT_MIN, _SPLIT_MAX = 2.0 ** -450, 2.0 ** 450
+
+
+def _two_product(a: float, b: float) -> tuple[float, float]:
+    """(p, e) with p = fl(a·b) and p + e = a·b exactly (Dekker 1971, "A floating-point technique
+    for extending the available precision", with Veltkamp's split), for |a| and |b| in
+    [2⁻⁴⁵⁰, 2⁴⁵⁰]: no partial product or error term then overflows or falls below the normal
+    range, so every operation of the algorithm is exact."""
+    p = a * b
+    t = _SPLITTER * a
+    a_hi = t - (t - a)
+    a_lo = a - a_hi
+    t = _SPLITTER * b
+    b_hi = t - (t - b)
+    b_lo = b - b_hi
+    return p, ((a_hi * b_hi - p) + a_hi * b_lo + a_lo * b_hi) + a_lo * b_lo
+
+
+def _fma_split(a: float, b: float, c: float) -> float:
+    """a·b + c rounded once, as :func:`_fma_exact`: a·b = p + e exactly, then the correctly
+    rounded sum fsum(p, e, c).  A product with a zero factor is a signed zero, whose sum with c
+    the float addition gives exactly; an exact zero result takes its IEEE sign the same way;
+    operands outside the split's exact range, and a sum that overflows, go to :func:`_fma_exact`."""
+    if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(c)):
+        return a * b + c
+    if a == 0.0 or b == 0.0:
+        return a * b + c
+    if not (_SPLIT_MIN <= abs(a) <= _SPLIT_MAX and _SPLIT_MIN <= abs(b) <= _SPLIT_MAX):
+        return _fma_exact(a, b, c)
+    p, e = _two_product(a, b)
+    try:
+        s = math.fsum((p, e, c))
+    except OverflowError:
+        return _fma_exact(a, b, c)
+    return s if s != 0.0 else a * b + c
+
+
+fma = getattr(math, "fma", _fma_split)
 
 
 def dot(x, y) -> float:

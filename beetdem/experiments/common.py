@@ -210,14 +210,22 @@ def summarise(results, response: str) -> Summary:
     return Summary(len(results), mean, std, tuple(float(getattr(r, response)) for r in results))
 
 
+_RESTING = {}   # resting_orientation's results by (elements, axis, step): every run of a sweep asks again
+
+
 def resting_orientation(template, axis=(1.0, 0.0, 0.0), step_deg: float = 1.0) -> np.ndarray:
     """The rotation about the body ``axis`` (kept where it is, e.g. horizontal) that puts the
     centre of mass lowest above a horizontal plane: argmin over φ of −(lowest-point offset)
     on a ``step_deg`` grid over 360°.  This is the stable pose a body rolled about that
-    axis comes to rest in; the quaternion maps the body frame to the world."""
-    angles = np.radians(np.arange(0.0, 360.0, step_deg))
-    heights = [-lowest_point_offset(template, quat_from_axis_angle(axis, a)) for a in angles]
-    return quat_from_axis_angle(axis, float(angles[int(np.argmin(heights))]))
+    axis comes to rest in; the quaternion maps the body frame to the world.  Computed once
+    per template, axis and step in a process (360 rotations of the template)."""
+    key = (np.asarray(template.offsets, float).tobytes(), np.asarray(template.radii, float).tobytes(),
+           tuple(float(v) for v in axis), float(step_deg))
+    if key not in _RESTING:
+        angles = np.radians(np.arange(0.0, 360.0, step_deg))
+        heights = [-lowest_point_offset(template, quat_from_axis_angle(axis, a)) for a in angles]
+        _RESTING[key] = quat_from_axis_angle(axis, float(angles[int(np.argmin(heights))]))
+    return _RESTING[key].copy()
 
 
 def replicate_params(p, n: int) -> list:

@@ -5,6 +5,7 @@ AVX2 machine, and a pile built from it ended elsewhere."""
 
 from __future__ import annotations
 
+import math
 import os
 import subprocess
 import sys
@@ -13,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from beetdem.engine import fdot
 
@@ -88,10 +91,35 @@ def test_numpy_norm_depends_on_the_order_of_rounding_that_fdot_fixes():
 
 
 @pytest.mark.parametrize("a, b, c", [(0.1, 10.0, -1.0), (1.0 + 2.0 ** -52, 1.0 - 2.0 ** -53, -1.0),
-                                     (3.0, 7.0, 0.5), (-2.5, 4.0, 10.0), (1e-300, 1e-10, 0.0)])
+                                     (3.0, 7.0, 0.5), (-2.5, 4.0, 10.0), (1e-300, 1e-10, 0.0),
+                                     # exactly half-way between two doubles: ties to even, down and up
+                                     (1.0 + 2.0 ** -52, 1.0 + 2.0 ** -52, 2.0 ** -53 - 2.0 ** -104),
+                                     (1.0 + 2.0 ** -52, 1.0 + 2.0 ** -52, 2.0 ** -53 + 2.0 ** -52 - 2.0 ** -104),
+                                     (2.0 ** -537, 2.0 ** -537, 0.0), (1e200, 1e-200, -1.0)])
 def test_fma_rounds_the_exact_product_plus_addend_once(a, b, c):
     exact = Fraction(a) * Fraction(b) + Fraction(c)
     assert fdot.fma(a, b, c) == float(exact)
+
+
+_doubles = st.floats(allow_nan=False, allow_infinity=False, width=64)
+
+
+@settings(max_examples=2000, deadline=None)
+@given(_doubles, _doubles, _doubles)
+def test_fast_fma_is_the_exact_rational_fma_bit_for_bit(a, b, c):
+    """Dekker's exact product summed by fsum (the fast path used below Python 3.13) against
+    exact rational arithmetic, the sign of a zero included."""
+    fast, exact = fdot._fma_split(a, b, c), fdot._fma_exact(a, b, c)
+    assert fast == exact and math.copysign(1.0, fast) == math.copysign(1.0, exact), (a, b, c)
+
+
+@settings(max_examples=2000, deadline=None)
+@given(st.floats(-1e3, 1e3), st.floats(-1e3, 1e3), st.integers(-4, 4))
+def test_fast_fma_is_exact_where_the_addend_cancels_the_product(a, b, k):
+    """c within a few units in the last place of −a·b: the residual is all that is left."""
+    c = -(a * b) * (1.0 + k * 2.0 ** -52)
+    fast, exact = fdot._fma_split(a, b, c), fdot._fma_exact(a, b, c)
+    assert fast == exact and math.copysign(1.0, fast) == math.copysign(1.0, exact), (a, b, c)
 
 
 def test_fma_of_the_0_1_times_10_residual_is_not_lost():
@@ -102,6 +130,21 @@ def test_fma_of_the_0_1_times_10_residual_is_not_lost():
 def test_fma_overflow_and_non_finite_follow_ieee():
     assert fdot.fma(1e308, 10.0, -1e308) == np.inf and fdot.fma(-1e308, 10.0, 1e308) == -np.inf
     assert np.isnan(fdot.fma(np.nan, 1.0, 0.0)) and fdot.fma(np.inf, 1.0, 0.0) == np.inf
+
+
+def test_resting_orientation_is_computed_once_and_handed_out_as_a_copy():
+    from beetdem.experiments import common
+    from beetdem.geometry import representative_beet_template
+
+    t = representative_beet_template()
+    common._RESTING.clear()
+    first = common.resting_orientation(t, axis=(0.0, 1.0, 0.0))
+    first[:] = np.nan   # the caller's array is its own
+    again = common.resting_orientation(t, axis=(0.0, 1.0, 0.0))
+    common._RESTING.clear()
+    assert len(common._RESTING) == 0
+    assert np.array_equal(again, common.resting_orientation(t, axis=(0.0, 1.0, 0.0)))
+    assert np.isfinite(again).all() and fdot.norm(again) == pytest.approx(1.0, abs=1e-15)
 
 
 def test_dot_of_vectors_of_different_lengths_is_refused():
