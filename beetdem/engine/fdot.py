@@ -12,9 +12,9 @@ committed runs were made they return what ``numpy`` returned there, bit for bit.
 
 Scene set-up only (a few numbers per body or wall), not for kernels.  Where ``math.fma``
 (Python ≥ 3.13) is missing, ``fma`` splits a·b exactly into two doubles (Dekker's product) and
-rounds their sum with the addend once (``math.fsum``, correctly rounded); exact rational
-arithmetic (:func:`_fma_exact`, ~40× slower) remains for the operands where that split is not
-exact (zero excepted: very large or very small magnitudes) and is the reference the tests hold
+rounds their sum with the addend once (``math.fsum``, correctly rounded).  Exact rational
+arithmetic (:func:`_fma_exact`, about 8× slower) remains for operands of very large or very
+small (non-zero) magnitude, where that split is not exact, and is the reference the tests hold
 the fast path to.
 """
 
