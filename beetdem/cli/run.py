@@ -1,5 +1,6 @@
-"""``beetdem run drop|slide|roll``: one virtual bench test (replicated), every omitted option at
-the paper's value.
+"""``beetdem run drop|slide|roll``: one virtual bench test (replicated), the paper's values by default.
+
+Every omitted option takes the paper's value.
 
 drop   rebound of the beet (or ``--shape sphere --radius-mm R``) released ``--height-mm`` above steel
 slide  tilting-plate sliding angle of the bonded pair (e = 0.517, μr = 0 unless given)
@@ -8,6 +9,7 @@ roll   rolling distance on the horizontal plate after S = 300 mm down a 20° inc
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 from dataclasses import asdict, replace
@@ -20,7 +22,9 @@ _FIELDS = {"restitution": "restitution", "static_friction": "static_friction",
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("run", help="run one virtual bench test (drop, slide, roll)",
-                              description=__doc__.splitlines()[0])
+                              description=__doc__.splitlines()[0],
+                              epilog=__doc__.split("\n\n", 1)[1],
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("experiment", choices=("drop", "slide", "roll"))
     p.add_argument("--height-mm", type=float, default=None, help="drop height H0 of the lowest point [mm] (450)")
     p.add_argument("--restitution", type=float, default=None, help="beet–steel e (drop 0.508; slide, roll 0.517)")
