@@ -29,7 +29,13 @@ class UserError(Exception):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="beetdem", description=__doc__.splitlines()[0])
+    from beetdem import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="beetdem", description="DEM calibration of sugar-beet contact parameters: bench tests, "
+        "piles, the paper's calibration pipelines and its reproduction (SI inside; mm and degrees "
+        "in options and CSV columns).")
+    parser.add_argument("--version", action="version", version=f"beetdem {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMAND_MODULES:
         importlib.import_module(f"beetdem.cli.{name}").register(sub)
