@@ -26,6 +26,8 @@ KNOWN_FAILURES = {
         "30.18-31.43 deg, i.e. -3.9 % to +0.05 % of 31.41: consistent with the measured angle, but not "
         "shown within 1 % (the three committed runs alone read 31.18 deg, 0.75 %)",
 }
+# seeds named in a declaration itself (the ten-pile one names the rule only: the committed runs' largest + 1 …)
+DECLARED_SEEDS = {"regenerated/large_ccd2": list(range(2004, 2016))}
 pytestmark = pytest.mark.paper
 
 
@@ -68,7 +70,7 @@ def test_the_study_is_the_declared_design(study_set):
     assert np.allclose(meta["point"], point) and np.allclose(
         new[["restitution", "static_friction", "rolling_friction"]].to_numpy(float), point)
     first = max(committed.seed) + 1
-    assert meta["seeds"] == list(range(first, first + 12))
+    assert meta["seeds"] == list(range(first, first + 12)) == DECLARED_SEEDS.get(study_set, meta["seeds"])
     assert meta["committed_runs_seeds"] == sorted(int(v) for v in committed.seed)
     assert list(new.seed) == meta["finished_seeds"] == meta["seeds"][:len(new)]
     assert set(meta["not_run_seeds"]) == set(meta["seeds"]) - set(new.seed)
