@@ -267,8 +267,13 @@ class ResultStore:
 
 
 class _Progress:
-    def __init__(self, label: str, total: int, enabled: bool):
-        self.label, self.total, self.enabled = label, total, enabled
+    """The progress line.  Its estimate of the time left is the elapsed time per computed run
+    times the runs left, printed once every worker has finished a run (``workers``): before
+    that one early finish among runs in flight would overstate the time per run up to
+    ``workers``-fold."""
+
+    def __init__(self, label: str, total: int, enabled: bool, workers: int = 1):
+        self.label, self.total, self.enabled, self.workers = label, total, enabled, workers
         self.done = self.cached = 0
         self.start = time.perf_counter()
 
@@ -280,7 +285,7 @@ class _Progress:
         elapsed = time.perf_counter() - self.start
         computed = self.done - self.cached
         left = self.total - self.done
-        eta = f", eta {elapsed / computed * left:.0f} s" if computed and left else ""
+        eta = f", eta {elapsed / computed * left:.0f} s" if computed >= max(self.workers, 1) and left else ""
         end = "\n" if self.done == self.total else ""
         print(f"\r{self.label}: {self.done}/{self.total} done ({self.cached} from store), "
               f"elapsed {elapsed:.0f} s{eta}   ", end=end, file=sys.stderr, flush=True)
@@ -319,6 +324,7 @@ def _run(fn, params_list, jobs, store, progress, label) -> list:
             bar.update(cached=True)
         else:
             todo.append(k)
+    bar.workers = 1 if jobs == 1 or len(todo) <= 1 else min(jobs, len(todo))
 
     def finish(k, value):
         results[k] = value

@@ -186,6 +186,18 @@ def test_progress_line_goes_to_stderr(capsys):
     assert "toy: 2/2 done" in captured.err
 
 
+def test_the_time_left_is_estimated_once_every_worker_has_finished_a_run(capsys):
+    """With two workers the first finish is one of two runs in flight: no estimate yet."""
+    from beetdem.calibrate.runner import _Progress
+
+    bar = _Progress("toy", 5, True, workers=2)
+    bar.update(cached=True)
+    bar.update()
+    assert "eta" not in capsys.readouterr().err
+    bar.update()
+    assert "eta" in capsys.readouterr().err
+
+
 def test_bad_jobs_is_refused():
     with pytest.raises(ValueError, match="jobs must be a positive integer"):
         run_many(toy_experiment, PARAMS, jobs=0)
