@@ -285,7 +285,7 @@ class _Progress:
         elapsed = time.perf_counter() - self.start
         computed = self.done - self.cached
         left = self.total - self.done
-        eta = f", eta {elapsed / computed * left:.0f} s" if computed >= max(self.workers, 1) and left else ""
+        eta = f", eta {elapsed / computed * left:.0f} s" if computed >= self.workers and left else ""
         end = "\n" if self.done == self.total else ""
         print(f"\r{self.label}: {self.done}/{self.total} done ({self.cached} from store), "
               f"elapsed {elapsed:.0f} s{eta}   ", end=end, file=sys.stderr, flush=True)

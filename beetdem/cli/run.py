@@ -1,7 +1,5 @@
 """``beetdem run drop|slide|roll``: one virtual bench test (replicated), the paper's values by default.
 
-Every omitted option takes the paper's value.
-
 drop   rebound of the beet (or ``--shape sphere --radius-mm R``) released ``--height-mm`` above steel
 slide  tilting-plate sliding angle of the bonded pair (e = 0.517, μr = 0 unless given)
 roll   rolling distance on the horizontal plate after S = 300 mm down a 20° incline
