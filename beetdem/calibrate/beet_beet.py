@@ -257,6 +257,16 @@ def unloading_run(params: UnloadingParams) -> AngleRun:
     return _angle_run(*with_step_fallback(run_unloading, params))
 
 
+def observed_run(params: ReposeParams | UnloadingParams, make_observers) -> AngleRun:
+    """One cylinder-lifting (:class:`ReposeParams`) or unloading run in this process, watched
+    by the observers ``make_observers()`` returns (e.g. a :class:`beetdem.output.VtkWriter`).
+    It is called afresh for each attempt, so that a run repeated at the smaller step
+    (:func:`with_step_fallback`) is watched by new observers.  The result is that of
+    :func:`repose_run` / :func:`unloading_run`: observers do not change a run."""
+    run = run_repose if isinstance(params, ReposeParams) else run_unloading
+    return _angle_run(*with_step_fallback(lambda p: run(p, observers=tuple(make_observers())), params))
+
+
 def paper_path() -> pd.DataFrame:
     """Groups a–g of Table 5 (group, e, μs, μr) as transcribed."""
     t = load_paper_table("table5_steepest_ascent", ("group",) + FACTORS)

@@ -35,6 +35,11 @@ def register(subparsers) -> None:
     p.add_argument("--seed", type=int, default=0, help="packing seed of the first replicate (0)")
     p.add_argument("--replicates", type=int, default=1, help="replicates (seeds seed, seed+1, …)")
     p.add_argument("--jobs", type=int, default=1, help="worker processes (1)")
+    p.add_argument("--vtk", metavar="DIR", default=None,
+                   help="write VTK snapshots (ParaView) of each replicate to DIR/seed_<seed>/: "
+                        "particles_*.vtp, walls_*.vtp and the time series particles.pvd, walls.pvd")
+    p.add_argument("--vtk-every", type=int, default=1000, metavar="STEPS",
+                   help="time steps between snapshots (1000), plus the initial and the final state")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.set_defaults(func=run)
 
@@ -79,8 +84,11 @@ def run(args) -> int:
     from beetdem.calibrate.runner import run_many
 
     plist = make_params(args)
-    fn = repose_run if args.test == "lift" else unloading_run
-    results = run_many(fn, plist, jobs=args.jobs, progress=not args.json, label=f"pile {args.test}")
+    if args.vtk is not None:
+        results = _run_with_vtk(args, plist)
+    else:
+        fn = repose_run if args.test == "lift" else unloading_run
+        results = run_many(fn, plist, jobs=args.jobs, progress=not args.json, label=f"pile {args.test}")
     angles = np.array([r.angle_deg for r in results])
     if args.json:
         print(json.dumps({"test": args.test, "fidelity": plist[0].fidelity, "n_beets": plist[0].n_beets,
@@ -104,3 +112,24 @@ def run(args) -> int:
     if len(angles) > 1:
         print(f"  mean {angles.mean():.2f}° ± {angles.std(ddof=1):.2f} (n = {len(angles)})")
     return 0
+
+
+def _run_with_vtk(args, plist) -> list:
+    """The replicates one after the other in this process, each written by a
+    :class:`~beetdem.output.VtkWriter` into ``args.vtk``/seed_<seed>/."""
+    from pathlib import Path
+
+    from beetdem.calibrate.beet_beet import observed_run
+    from beetdem.output import VtkWriter
+
+    if args.jobs != 1:
+        raise UserError("--vtk writes from this process: use it with --jobs 1")
+    if args.vtk_every < 1:
+        raise UserError(f"--vtk-every must be >= 1 step, got {args.vtk_every}")
+    results = []
+    for p in plist:
+        folder = Path(args.vtk) / f"seed_{p.seed}"
+        results.append(observed_run(p, lambda: [VtkWriter(folder, every=args.vtk_every)]))
+        if not args.json:
+            print(f"  seed {p.seed}: VTK snapshots in {folder} (open particles.pvd and walls.pvd)")
+    return results

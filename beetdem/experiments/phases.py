@@ -49,29 +49,42 @@ class PhaseRecord:
         return asdict(self)
 
 
-def run_phase(sim: Simulation, phase: Phase, stop=None) -> PhaseRecord:
+def run_phase(sim: Simulation, phase: Phase, stop=None, observers=()) -> PhaseRecord:
     """Run ``phase`` on ``sim`` (min duration first, then the stop rule up to the maximum).
 
     ``stop(sim) -> bool`` is the phase's own rule when it is not the energy rule
-    (``phase.rule`` says what it is)."""
+    (``phase.rule`` says what it is).  ``observers`` (read-only, e.g. a
+    :class:`beetdem.output.VtkWriter`) are passed to every :meth:`Simulation.run` of the
+    phase; they do not change the run."""
     n = len(sim.pos)
     t0, steps0 = sim.time, sim.step_count
     wall = 0.0
     reason = "max"
     if phase.min_duration > 0:
-        wall += sim.run(phase.min_duration, check_every=phase.check_every).wall_seconds
+        wall += sim.run(phase.min_duration, check_every=phase.check_every, observers=observers).wall_seconds
     rest = phase.max_duration - (sim.time - t0)
     if rest > 0.5 * sim.dt:
         if phase.ke_per_body is None and stop is None:
-            wall += sim.run(rest, check_every=phase.check_every).wall_seconds
+            wall += sim.run(rest, check_every=phase.check_every, observers=observers).wall_seconds
         else:
             if stop is None:
                 limit = phase.ke_per_body * n
                 stop = lambda s: s.kinetic_energy() < limit  # noqa: E731
-            res = sim.run(stop=stop, max_duration=rest, check_every=phase.check_every)
+            res = sim.run(stop=stop, max_duration=rest, check_every=phase.check_every,
+                          observers=observers)
             wall += res.wall_seconds
             reason = "rule" if res.reason == "stopped" else "max"
     elif phase.ke_per_body is not None and sim.kinetic_energy() < phase.ke_per_body * n:
         reason = "rule"
     return PhaseRecord(phase.name, reason, sim.time - t0, sim.step_count - steps0, wall,
                        sim.kinetic_energy() / n)
+
+
+def snapshot(sim: Simulation, observers=()) -> None:
+    """Give every observer that has a ``write(sim)`` method (a writer of snapshots) the
+    current state: an experiment calls it on its initial and its final state, which the
+    observers' ``every`` may miss."""
+    for obs in observers:
+        write = getattr(obs, "write", None)
+        if callable(write):
+            write(sim)

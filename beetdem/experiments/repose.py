@@ -41,7 +41,7 @@ from beetdem.engine.simulation import Simulation
 from beetdem.engine.walls import CylinderWall, MeshWall, PlaneWall
 from beetdem.experiments.common import APEX_DIAMETERS, TOE_DIAMETERS, stable_flank_lengths
 from beetdem.experiments.packing import fill_cylinder
-from beetdem.experiments.phases import Phase, PhaseRecord, run_phase
+from beetdem.experiments.phases import Phase, PhaseRecord, run_phase, snapshot
 from beetdem.geometry import representative_beet_template
 from beetdem.materials import BEET, BEET_BEET, BEET_STEEL, Interaction
 from beetdem.measure import angle_of_repose_from_spheres
@@ -279,13 +279,16 @@ def beet_top(sim: Simulation) -> float:
     return float(np.max(sim.elem_pos[:, 2] + sim.elem_radius))
 
 
-def run_repose(params: ReposeParams, progress: bool = False) -> ReposeResult:
-    """Run one cylinder-lifting test and measure its angle of repose."""
+def run_repose(params: ReposeParams, progress: bool = False, observers=()) -> ReposeResult:
+    """Run one cylinder-lifting test and measure its angle of repose.  ``observers``
+    (read-only, e.g. a :class:`beetdem.output.VtkWriter`) watch every phase; one with a
+    ``write(sim)`` method is also given the initial and the final state."""
     start = _time.perf_counter()
     scene, cyl, fill = build_scene(params)
     sim = Simulation(scene, dt_fraction=params.dt_fraction, threads=1)
+    snapshot(sim, observers)
     fill_phase, _, pile_phase = repose_phases(params, 0.0)
-    records: list[PhaseRecord] = [run_phase(sim, fill_phase)]
+    records: list[PhaseRecord] = [run_phase(sim, fill_phase, observers=observers)]
     lift_distance = beet_top(sim) + params.lift_clearance
     lift_duration = lift_distance / params.lift_speed
     lift = repose_phases(params, lift_duration)[1]
@@ -295,10 +298,11 @@ def run_repose(params: ReposeParams, progress: bool = False) -> ReposeResult:
     def cleared(s: Simulation) -> bool:
         return params.lift_speed * (s.time - t_lift) > beet_top(s) + params.lift_clearance
 
-    rec = run_phase(sim, lift, stop=cleared)
+    rec = run_phase(sim, lift, stop=cleared, observers=observers)
     records.append(replace(rec, reason="rule" if rec.reason == "rule" else "max"))
     stop_wall_motion_now(sim, cyl)
-    records.append(run_phase(sim, pile_phase))
+    records.append(run_phase(sim, pile_phase, observers=observers))
+    snapshot(sim, observers)
     if progress:
         for r in records:
             print(f"  {r.name}: {r.reason}, {r.sim_time:.2f} s simulated, {r.wall_seconds:.1f} s wall, "

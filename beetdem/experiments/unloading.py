@@ -46,7 +46,7 @@ from beetdem.engine.scene import Scene
 from beetdem.engine.simulation import Simulation
 from beetdem.engine.walls import Motion, PlaneWall, rectangle
 from beetdem.experiments.packing import fill_cylinder
-from beetdem.experiments.phases import Phase, run_phase
+from beetdem.experiments.phases import Phase, run_phase, snapshot
 from beetdem.experiments.repose import CYLINDER_WALLS, ReposeResult, cylinder_wall, flank_window
 from beetdem.geometry import representative_beet_template
 from beetdem.experiments.common import APEX_DIAMETERS, TOE_DIAMETERS
@@ -161,16 +161,19 @@ def unloading_phases(params: UnloadingParams) -> tuple[Phase, ...]:
             Phase("pile-settle", params.pile_min_duration, params.pile_max_duration, params.ke_per_beet))
 
 
-def run_unloading(params: UnloadingParams, progress: bool = False) -> ReposeResult:
-    """Run one unloading test and measure the pile's angle of repose."""
+def run_unloading(params: UnloadingParams, progress: bool = False, observers=()) -> ReposeResult:
+    """Run one unloading test and measure the pile's angle of repose (``observers`` as in
+    :func:`beetdem.experiments.repose.run_repose`)."""
     start = _time.perf_counter()
     scene, door, _ = build_scene(params)
     sim = Simulation(scene, dt_fraction=params.dt_fraction, threads=1)
+    snapshot(sim, observers)
     fill_phase, release, pile = unloading_phases(params)
-    records = [run_phase(sim, fill_phase)]
+    records = [run_phase(sim, fill_phase, observers=observers)]
     sim.set_wall_motion(door, start=sim.time, stop=sim.time + release.max_duration)  # open the door now
-    records.append(run_phase(sim, release))
-    records.append(run_phase(sim, pile))
+    records.append(run_phase(sim, release, observers=observers))
+    records.append(run_phase(sim, pile, observers=observers))
+    snapshot(sim, observers)
     if progress:
         for r in records:
             print(f"  {r.name}: {r.reason}, {r.sim_time:.2f} s simulated, {r.wall_seconds:.1f} s wall, "
