@@ -18,7 +18,9 @@ Each call writes one frame:
 and rewrites ``particles.pvd`` and ``walls.pvd``, the collections that give each frame its
 time [s], so that an interrupted run leaves a readable series.  The files are ASCII with
 every float written by ``repr`` (17 significant digits: a frame reads back bit for bit,
-:func:`read_vtp`); a 3,500-element frame is about 0.6 MB.
+:func:`read_vtp`); a 3,500-element frame is about 0.6 MB.  VTK's own ``vtkXMLPolyDataReader``
+(VTK 9.7.2, session 17) reads every array bit for bit; the test that checks it skips where the
+``vtk`` package (not a dependency) is not installed.
 
 Writing reads the simulation's arrays and changes nothing in it: a run with a writer gives
 the same state, bit for bit, as one without (tests/physics/test_vtk_output.py).

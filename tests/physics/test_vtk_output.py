@@ -173,3 +173,25 @@ def test_pile_command_writes_one_series_per_replicate(tmp_path, capsys):
     assert len(entries) >= 3 and float(entries[0].get("timestep")) == 0.0
     last = read_vtp(tmp_path / "seed_4" / entries[-1].get("file"))
     assert len(last.points) == 12 * 14
+
+
+def test_vtks_own_reader_reads_a_frame_as_written(tmp_path):
+    """Where the VTK Python package is installed (not a dependency: the test skips without it),
+    its XML PolyData reader gives the arrays bit for bit."""
+    vtk = pytest.importorskip("vtk")
+    from vtk.util.numpy_support import vtk_to_numpy
+
+    sim = Simulation(_scene())
+    sim.run(0.01)
+    VtkWriter(tmp_path).write(sim)
+    for name in ("particles_000000.vtp", "walls_000000.vtp"):
+        reader = vtk.vtkXMLPolyDataReader()
+        reader.SetFileName(str(tmp_path / name))
+        reader.Update()
+        assert reader.GetErrorCode() == 0
+        data, ours = reader.GetOutput(), read_vtp(tmp_path / name)
+        assert np.array_equal(vtk_to_numpy(data.GetPoints().GetData()), ours.points)
+        assert data.GetNumberOfVerts() + data.GetNumberOfPolys() == len(ours.cells)
+        for arrays, theirs in ((ours.point_data, data.GetPointData()), (ours.cell_data, data.GetCellData())):
+            for key, values in arrays.items():
+                assert np.array_equal(vtk_to_numpy(theirs.GetArray(key)), values), key
