@@ -34,6 +34,11 @@ def register(subparsers) -> None:
     p.add_argument("--radius-mm", type=float, default=None, help="sphere radius [mm] (41.64)")
     p.add_argument("--tilt-rate-deg-s", type=float, default=None, help="slide only: tilt rate [°/s] (1)")
     p.add_argument("--jobs", type=int, default=1, help="worker processes (1)")
+    p.add_argument("--vtk", metavar="DIR", default=None,
+                   help="roll only: write VTK snapshots (ParaView) of each replicate to DIR/seed_<seed>/ "
+                        "(particles.pvd, walls.pvd)")
+    p.add_argument("--vtk-every", type=int, default=200, metavar="STEPS",
+                   help="time steps between snapshots (200), plus the initial and the final state")
     p.add_argument("--json", action="store_true", help="print the results and summary as JSON")
     p.set_defaults(func=run)
 
@@ -76,8 +81,11 @@ def run(args) -> int:
           "slide": getattr(module, "run_slide", None), "roll": getattr(module, "run_roll", None)}[args.experiment]
     response = {"drop": ("rebound_height", 1e3, "mm"), "slide": ("sliding_angle_deg", 1.0, "deg"),
                 "roll": ("rolling_distance", 1e3, "mm")}[args.experiment]
-    results = run_many(fn, module.replicate_params(params, args.replicates), jobs=args.jobs,
-                       progress=not args.json)
+    plist = module.replicate_params(params, args.replicates)
+    if args.vtk is not None:
+        results = _roll_with_vtk(args, module, plist)
+    else:
+        results = run_many(fn, plist, jobs=args.jobs, progress=not args.json)
     summary = summarise(results, response[0])
     if args.json:
         print(json.dumps({"experiment": args.experiment, "params": asdict(params),
@@ -91,3 +99,25 @@ def run(args) -> int:
     print(f"  mean {summary.mean[name] * scale:.3f} {unit}, std {summary.std[name] * scale:.3f} {unit} "
           f"over {summary.n} replicate(s)")
     return 0
+
+
+def _roll_with_vtk(args, module, plist) -> list:
+    """The roll replicates one after the other in this process, each written by a
+    :class:`~beetdem.output.VtkWriter` into ``args.vtk``/seed_<seed>/."""
+    from pathlib import Path
+
+    from beetdem.output import VtkWriter
+
+    if args.experiment != "roll":
+        raise UserError("--vtk applies to 'roll' only (and to 'beetdem pile')")
+    if args.jobs != 1:
+        raise UserError("--vtk writes from this process: use it with --jobs 1")
+    if args.vtk_every < 1:
+        raise UserError(f"--vtk-every must be >= 1 step, got {args.vtk_every}")
+    results = []
+    for p in plist:
+        folder = Path(args.vtk) / f"seed_{p.seed}"
+        results.append(module.run_roll(p, observers=(VtkWriter(folder, every=args.vtk_every),)))
+        if not args.json:
+            print(f"  seed {p.seed}: VTK snapshots in {folder} (open particles.pvd and walls.pvd)")
+    return results

@@ -51,6 +51,7 @@ import numpy as np
 from beetdem.engine.scene import Scene
 from beetdem.engine.simulation import Simulation
 from beetdem.engine.walls import MeshWall
+from beetdem.experiments.phases import snapshot
 from beetdem.experiments.common import (replicate_params, Phase, kinetic_energy_below, lowest_point_offset,
                                         perturbed_orientation, quat_from_axis_angle,
                                         quat_multiply, resting_orientation, run_phases, summarise)
@@ -194,11 +195,15 @@ def run_roll(p: RollParams = RollParams(), observers=()) -> RollResult:
     """Run one rolling test; RuntimeError if the root leaves the plates or never rests.
 
     ``observers``: extra read-only observers (callables with an ``every`` attribute,
-    called as ``observer(sim)``) for diagnostics; they do not change the run."""
+    called as ``observer(sim)``) for diagnostics; they do not change the run.  One with a
+    ``write(sim)`` method (a :class:`beetdem.output.VtkWriter`) is also given the initial and
+    the final state."""
     sim = Simulation(build_scene(p), dt=p.dt, dt_fraction=p.dt_fraction, threads=1)
+    snapshot(sim, observers)
     tracker = PathTracker(max(1, round(p.path_sample / sim.dt)))
     run_phases(sim, phases(p, tracker, observers))
     tracker(sim)
+    snapshot(sim, observers)
     L = float(sim.pos[0, 0])
     S, b = p.start_distance, p.incline_angle
     return RollResult(rolling_distance=L, path_length=tracker.length,

@@ -195,3 +195,24 @@ def test_vtks_own_reader_reads_a_frame_as_written(tmp_path):
         for arrays, theirs in ((ours.point_data, data.GetPointData()), (ours.cell_data, data.GetCellData())):
             for key, values in arrays.items():
                 assert np.array_equal(vtk_to_numpy(theirs.GetArray(key)), values), key
+
+
+def test_a_watched_roll_rolls_the_same_distance(tmp_path):
+    from beetdem.experiments.roll import RollParams, run_roll
+
+    plain = run_roll(RollParams())
+    writer = VtkWriter(tmp_path, every=500)
+    watched = run_roll(RollParams(), observers=(writer,))
+    assert (watched.rolling_distance, watched.path_length, watched.rest_time) == (
+        plain.rolling_distance, plain.path_length, plain.rest_time)
+    assert writer.frames[0][1] == 0 and writer.frames[-1][0] == plain.rest_time
+
+
+def test_run_command_writes_vtk_for_the_roll_only(tmp_path):
+    from beetdem.cli import run as cli_run
+
+    args = Namespace(experiment="drop", height_mm=None, restitution=None, static_friction=None,
+                     rolling_friction=None, seed=0, replicates=1, shape="beet", radius_mm=None,
+                     tilt_rate_deg_s=None, jobs=1, json=False, vtk=str(tmp_path), vtk_every=200)
+    with pytest.raises(UserError, match="'roll' only"):
+        cli_run.run(args)
