@@ -24,22 +24,36 @@ from numba.core.dispatcher import Dispatcher
 
 _OPTIONS = dict(cache=True, fastmath=False, error_model="numpy", nogil=True)
 _parallel_kernels: set = set()
+_borrowing: set = set()
 _twins: dict = {}
 
 
-def kernel(fn=None, *, parallel: bool = False, inline: bool = False):
+def kernel(fn=None, *, parallel: bool = False, inline: bool = False, borrow: bool = False):
     """``@njit(cache=True)`` with beetdem's fixed options; ``parallel`` opt-in.
 
     ``inline=True`` inlines the function into its callers at the Numba-IR level
     (``inline="always"``): no call, and no NRT incref/decref of the arrays passed to
     it per call; no floating-point operation changes (no fastmath).
 
+    ``borrow=True`` compiles the function without Numba's reference-counting runtime
+    (Numba's ``_nrt=False``, the flag Numba's own string helpers use): it only borrows
+    the arrays its caller passes, so a call costs no atomic incref/decref per array
+    argument (a non-inlined kernel otherwise increfs every array argument on entry and
+    decrefs it on return; the refcount pruner cannot remove them across its calls).  For
+    helpers that index and write arrays but allocate none — an allocation then fails to
+    compile, it cannot go wrong silently.  No floating-point operation changes.  A
+    ``parallel`` kernel keeps the runtime (a parallel loop with a reduction allocates its
+    per-thread partial results) and only its serial twin borrows.
+
     A kernel calls a parallel kernel by its global name (``from m import k``, not
     ``m.k``), so that :func:`serial` can substitute the callee's twin."""
     def build(f):
-        d = njit(parallel=parallel, inline="always" if inline else "never", **_OPTIONS)(f)
+        opts = dict(_OPTIONS, _nrt=False) if borrow and not parallel else _OPTIONS
+        d = njit(parallel=parallel, inline="always" if inline else "never", **opts)(f)
         if parallel:
             _parallel_kernels.add(d)
+        if borrow:
+            _borrowing.add(d)
         return d
     return build if fn is None else build(fn)
 
@@ -80,6 +94,7 @@ def serial(d: Dispatcher) -> Dispatcher:
     f.__qualname__ = py.__qualname__ + "_serial"
     f.__module__, f.__doc__ = py.__module__, py.__doc__
     inline = d.targetoptions.get("inline", "never")
-    twin = njit(parallel=False, inline=inline, **_OPTIONS)(f)
+    opts = dict(_OPTIONS, _nrt=False) if d in _borrowing else _OPTIONS
+    twin = njit(parallel=False, inline=inline, **opts)(f)
     _twins[d] = twin
     return twin

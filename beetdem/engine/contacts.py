@@ -35,7 +35,7 @@ def _mean_inertia(inertia, b):
     return (inertia[b, 0] + inertia[b, 1] + inertia[b, 2]) / 3.0
 
 
-@kernel(parallel=True)
+@kernel(parallel=True, borrow=True)
 def pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred,
                 w_half, w_pred, mass, inertia, body_mat, pair_table, clip, dt, contact_torques,
                 hist, rhist, out_force, out_torque, out_cp, out_roll, out_delta):
@@ -131,7 +131,7 @@ def pair_forces(n_pairs, pair_i, pair_j, elem_pos, elem_radius, elem_body, pos, 
         out_delta[p] = delta
 
 
-@kernel
+@kernel(borrow=True)
 def _outside_along(cx, cy, cz, ox, oy, oz, px, py, pz, ux, uy, uz, tol):
     """True if c − o has no component beyond ``tol`` [m] along the unit part of
     (p − o) perpendicular to the unit vector u (u = 0: along p − o itself)."""
@@ -144,7 +144,7 @@ def _outside_along(cx, cy, cz, ox, oy, oz, px, py, pz, ux, uy, uz, tol):
     return ((cx - ox) * mx + (cy - oy) * my + (cz - oz) * mz) / mm <= tol
 
 
-@kernel
+@kernel(borrow=True)
 def _edge_in_voronoi(cx, cy, cz, gid, edge_tris, edge_verts, tri_vert, tri_cur, tol):
     """An edge contact is genuine only if the centre lies in the edge's Voronoi region:
     on neither adjacent triangle's side of the edge line (else that triangle, or one
@@ -171,7 +171,7 @@ def _edge_in_voronoi(cx, cy, cz, gid, edge_tris, edge_verts, tri_vert, tri_cur, 
     return True
 
 
-@kernel
+@kernel(borrow=True)
 def _vertex_in_voronoi(cx, cy, cz, gid, vert_tri_start, vert_tris, tri_vert, tri_cur, tol):
     """A vertex contact is genuine only if the centre lies in the vertex's Voronoi region:
     no edge leaving the vertex points towards it (else that edge is closer)."""
@@ -189,7 +189,7 @@ def _vertex_in_voronoi(cx, cy, cz, gid, vert_tri_start, vert_tris, tri_vert, tri
     return True
 
 
-@kernel
+@kernel(borrow=True)
 def _mesh_candidates(e, cx, cy, cz, r, t0, t1, tri_list, k0, k1, use_list, tri_cur, tri_vert,
                      tri_edge, tri_key, edge_tris, edge_verts, edge_key, vert_key, vert_tri_start,
                      vert_tris, cand_f, cand_i):
@@ -373,7 +373,7 @@ def _whole_wall_detect(e, t, cx, cy, cz, r, n_cand, wall_kind, geom_cur, new_f, 
     return n_new
 
 
-@kernel
+@kernel(borrow=True)
 def _element_wall_detect(e, t, cx, cy, cz, r, wall_kind, geom_cur, tri_start, tri_cur, tri_vert,
                          tri_edge, tri_key, edge_tris, edge_verts, edge_key, vert_key,
                          vert_tri_start, vert_tris, cand_f, cand_i, new_f, new_i, overflow, wc_n,
@@ -421,7 +421,7 @@ def _element_wall_detect(e, t, cx, cy, cz, r, wall_kind, geom_cur, tri_start, tr
     return n_new
 
 
-@kernel(parallel=True)
+@kernel(parallel=True, borrow=True)
 def wall_forces(elem_pos, elem_radius, elem_body, pos, vel_half, vel_pred, w_half, w_pred,
                 mass, inertia, body_mat, pair_table, clip, dt, contact_torques,
                 wall_kind, wall_mat, geom_cur, wall_kin, tri_start, tri_cur, tri_vert, tri_edge,

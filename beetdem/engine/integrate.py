@@ -19,7 +19,7 @@ from beetdem.engine.rotation import (cross, free_rotation, quat_mul, quat_normal
                                      world_omega)
 
 
-@kernel
+@kernel(borrow=True)
 def _rolling_impulse(m_r, h, q0, q1, q2, q3, lx, ly, lz, i1, i2, i3):
     """EDEM type-A rolling impulse −min(M_r h, J_stop) ω̂ on one body (scalars).
 
@@ -42,7 +42,7 @@ def _rolling_impulse(m_r, h, q0, q1, q2, q3, lx, ly, lz, i1, i2, i3):
     return True, lx - j * dx, ly - j * dy, lz - j * dz, dx, dy, dz
 
 
-@kernel
+@kernel(borrow=True)
 def _rolling_impulse_isotropic(m_r, h, lx, ly, lz):
     """:func:`_rolling_impulse` for an isotropic body: ω ∥ L, ω̂ᵀI⁻¹ω̂ = 1/I, so the
     impulse that stops the spin is |L| itself: ΔL = −min(M_r h, |L|) L̂."""
@@ -110,7 +110,7 @@ def _half_kick(b, h, vel, angmom, force, torque, roll, mass, inertia, quat, omeg
     return im, i1, i2, i3, iso
 
 
-@kernel(parallel=True)
+@kernel(parallel=True, borrow=True)
 def kick_drift(dt, pos, quat, vel, angmom, force, torque, roll, mass, inertia, vel_pred,
                w_half, w_pred, omega_dir):
     """First half kick, drift, and the mid-step / predicted velocities."""
@@ -143,7 +143,7 @@ def kick_drift(dt, pos, quat, vel, angmom, force, torque, roll, mass, inertia, v
         w_pred[b, 0], w_pred[b, 1], w_pred[b, 2] = wx, wy, wz
 
 
-@kernel(parallel=True)
+@kernel(parallel=True, borrow=True)
 def element_positions(pos, quat, elem_body, elem_offset, elem_pos, elem_pos_build, half_skin):
     """World positions of the element spheres; returns how many moved more than
     half the skin since the last neighbour-list build."""
@@ -164,7 +164,7 @@ def element_positions(pos, quat, elem_body, elem_offset, elem_pos, elem_pos_buil
     return n_far
 
 
-@kernel(parallel=True)
+@kernel(parallel=True, borrow=True)
 def reduce_forces(body_elem_start, pos, mass, gravity, row_start, col_start, col_pair,
                   pair_force, pair_torque, pair_cp, pair_roll, slot_n, slot_force, slot_torque,
                   slot_cp, slot_roll, force, torque, roll, contact_torques=True):
@@ -246,7 +246,7 @@ def reduce_forces(body_elem_start, pos, mass, gravity, row_start, col_start, col
         roll[b] = r
 
 
-@kernel(parallel=True)
+@kernel(parallel=True, borrow=True)
 def kick(dt, vel, angmom, quat, force, torque, roll, mass, inertia, omega, omega_dir):
     """Second half kick; refreshes the angular velocity ω = R I⁻¹ Rᵀ L."""
     h = 0.5 * dt

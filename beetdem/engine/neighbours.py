@@ -29,7 +29,7 @@ def _bucket(ix, iy, iz, mask):
     return ((ix * _P1) ^ (iy * _P2) ^ (iz * _P3)) & mask
 
 
-@kernel(parallel=True)
+@kernel(parallel=True, borrow=True)
 def _scan_pairs(elem_pos, elem_radius, elem_body, skin, cell, bucket_start, order, mask,
                 row_start, pair_j, counts, count_only, scratch):
     """Candidate partners j of every element i, in a fixed order (the 27 cells
@@ -77,7 +77,7 @@ def _scan_pairs(elem_pos, elem_radius, elem_body, skin, cell, bucket_start, orde
         counts[i] = k
 
 
-@kernel(parallel=True)
+@kernel(parallel=True, borrow=True)
 def _carry_history(row_start, pair_j, old_row_start, old_pair_j, old_hist, old_rhist, hist, rhist):
     n = row_start.shape[0] - 1
     for i in prange(n):

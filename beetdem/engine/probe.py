@@ -24,7 +24,7 @@ TRACE_COLUMNS = ("time", "x", "y", "z", "vx", "vy", "vz", "lowest_z", "wall_cont
 N_TRACE = len(TRACE_COLUMNS)
 
 
-@kernel
+@kernel(borrow=True)
 def record_body(trace, row, t, b, pos, vel, body_elem_start, elem_pos, elem_radius, slot_n,
                 slot_delta, slot_force):
     """Write body ``b``'s probe at time ``t`` into ``trace[row]``."""

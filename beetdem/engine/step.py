@@ -28,7 +28,7 @@ from beetdem.engine.wall_kernels import update_wall_pose
 DONE, NEEDS_CAPACITY = 0, 1
 
 
-@kernel
+@kernel(borrow=True)
 def compute_forces(dt, gravity, clip, pair_table, n_pairs, B, E, P, W, S):
     """Steps 4–5: contact forces and their per-body sums (dt = 0: no history increment)."""
     (pos, quat, vel, angmom, force, torque, roll, mass, inertia, body_mat, body_elem_start,
@@ -56,7 +56,7 @@ def compute_forces(dt, gravity, clip, pair_table, n_pairs, B, E, P, W, S):
                   slot_roll, force, torque, roll, contact_torques)
 
 
-@kernel
+@kernel(borrow=True)
 def _any_epsd(pair_table):
     """True if some material pair uses the epsd rolling model — the only sub-model that
     gives a contact its own torque and a rolling history (with none, every pair/slot torque
@@ -69,7 +69,7 @@ def _any_epsd(pair_table):
     return False
 
 
-@kernel
+@kernel(borrow=True)
 def advance(n_steps, resume, dt, clock, gravity, clip, skin, pair_table, counters, B, E, P, W, S,
             trace_body, trace):
     """Advance up to ``n_steps`` steps.  clock[0] is the time [s]; counters =

@@ -38,13 +38,13 @@ MAX_WALL_CANDIDATES = 32
 ALL_WALLS = -1
 
 
-@kernel
+@kernel(borrow=True)
 def _near_plane(g, cx, cy, cz, reach):
     d = (cx - g[0]) * g[3] + (cy - g[1]) * g[4] + (cz - g[2]) * g[5]
     return -reach < d < reach
 
 
-@kernel
+@kernel(borrow=True)
 def _near_cylinder(g, cx, cy, cz, reach, skin):
     rx, ry, rz = cx - g[0], cy - g[1], cz - g[2]
     s = rx * g[3] + ry * g[4] + rz * g[5]
@@ -55,7 +55,7 @@ def _near_cylinder(g, cx, cy, cz, reach, skin):
     return abs(q - g[6]) < reach
 
 
-@kernel
+@kernel(borrow=True)
 def _active_time(t, motion, w):
     """τ = clamp(t, start, stop) − start of wall w's motion [s]."""
     return min(max(t, motion[w, 9]), motion[w, 10]) - motion[w, 9]
@@ -78,7 +78,7 @@ def wall_speed_bounds(kind, motion, tri_start, tri_ref):
     return out
 
 
-@kernel
+@kernel(borrow=True)
 def walls_moved(t, motion, speed_bound, wc_tau, limit):
     """True if some listed moving wall may have moved more than ``limit`` [m] since the
     lists were built."""
@@ -89,7 +89,7 @@ def walls_moved(t, motion, speed_bound, wc_tau, limit):
     return False
 
 
-@kernel(parallel=True)
+@kernel(parallel=True, borrow=True)
 def build_wall_candidates(t, elem_pos, elem_radius, skin, wall_kind, geom_cur, motion, tri_start,
                           tri_cur, wc_n, wc_wall, wc_tri, wc_tau, speed_bound):
     """Fill the candidate lists of every element (see the module docstring) at time t [s]

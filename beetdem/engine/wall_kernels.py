@@ -11,7 +11,7 @@ from beetdem.engine.walls import WALL_CYLINDER, WALL_MESH, WALL_PLANE  # noqa: F
 FEATURE_FACE, FEATURE_EDGE, FEATURE_VERTEX = 0, 1, 2
 
 
-@kernel
+@kernel(borrow=True)
 def _rotated_direction(m, tau, x, y, z):
     wx, wy, wz = m[3], m[4], m[5]
     w = math.sqrt(wx * wx + wy * wy + wz * wz)
@@ -20,7 +20,7 @@ def _rotated_direction(m, tau, x, y, z):
     return x, y, z
 
 
-@kernel
+@kernel(borrow=True)
 def _moved_point(m, tau, x, y, z):
     """Apply a wall's motion row ``m`` over the elapsed active time ``tau``."""
     px, py, pz = m[6], m[7], m[8]
@@ -28,7 +28,7 @@ def _moved_point(m, tau, x, y, z):
     return px + m[0] * tau + rx, py + m[1] * tau + ry, pz + m[2] * tau + rz
 
 
-@kernel
+@kernel(borrow=True)
 def update_wall_pose(t, kind, geom_ref, motion, tri_start, tri_ref, geom_cur, kin, tri_cur):
     """Current geometry of every wall at time t.
 
@@ -56,7 +56,7 @@ def update_wall_pose(t, kind, geom_ref, motion, tri_start, tri_ref, geom_cur, ki
             geom_cur[w, 6], geom_cur[w, 7] = g[6], g[7]
 
 
-@kernel
+@kernel(borrow=True)
 def closest_point_triangle(px, py, pz, tri):
     """Closest point of triangle ``tri`` (3, 3) to p and the feature it lies on.
 
@@ -103,7 +103,7 @@ def closest_point_triangle(px, py, pz, tri):
             FEATURE_FACE, 0)
 
 
-@kernel
+@kernel(borrow=True)
 def plane_contact(g, cx, cy, cz, r):
     """Overlap and unit normal (wall → element) with a one-sided infinite plane."""
     d = (cx - g[0]) * g[3] + (cy - g[1]) * g[4] + (cz - g[2]) * g[5]
@@ -112,7 +112,7 @@ def plane_contact(g, cx, cy, cz, r):
     return r - d, g[3], g[4], g[5]
 
 
-@kernel
+@kernel(borrow=True)
 def cylinder_contact(g, cx, cy, cz, r):
     """Overlap and normal (wall → element) with the lateral surface of an open,
     thin-walled cylinder, from whichever side the element touches it.
