@@ -178,23 +178,49 @@ def in_plate_frame(p: SlideParams, x, angle: float) -> np.ndarray:
 
 
 class SlideDetector:
-    """Stop rule of the tilt phase: in-plane displacement relative to the plate > threshold."""
+    """Stop rule of the tilt phase: in-plane displacement relative to the plate > threshold.
+
+    The displacement that decides is computed exactly as :func:`in_plate_frame` does (its
+    dot products rounded the same on every CPU); a check whose plain floating-point estimate
+    is more than ``SCREEN_MARGIN`` below the threshold skips that work (its estimate is within
+    about 1e-16 m of it), and the position is kept so that the check before a crossing can
+    be evaluated exactly when the interpolation needs it.  So the onset angle is the one the
+    exact computation at every check gives, bit for bit."""
+
+    SCREEN_MARGIN = 1e-9   # [m]
 
     def __init__(self, p: SlideParams):
         self.p, self.origin, self.angle = p, None, math.nan
-        self.prev = (0.0, 0.0)  # (angle, displacement) at the previous check
+        self.prev = (0.0, 0.0)  # (angle, displacement or the position to compute it from)
+
+    def _displacement(self, x, angle: float) -> float:
+        local = in_plate_frame(self.p, x, angle)
+        return float(np.hypot(*(local - self.origin)[:2]))
+
+    def _clearly_below(self, x, angle: float) -> bool:
+        c, s = math.cos(angle), math.sin(angle)   # the plate frame: undo a turn about −y
+        rx, rz = x[0] - self._pivot[0], x[2] - self._pivot[2]
+        dx = c * rx + s * rz - self.origin[0]
+        dy = x[1] - self._pivot[1] - self.origin[1]
+        return math.hypot(dx, dy) < self.p.slide_threshold - self.SCREEN_MARGIN
 
     def __call__(self, sim) -> bool:
         angle = plate_angle(self.p, sim.time)
-        local = in_plate_frame(self.p, sim.pos[0], angle)
+        x = sim.pos[0]
         if self.origin is None:
-            self.origin, self.prev = local, (angle, 0.0)
+            self.origin, self.prev = in_plate_frame(self.p, x, angle), (angle, 0.0)
+            self._pivot = pivot(self.p)
             return False
         if angle > self.p.max_angle:
             raise RuntimeError(f"no sliding up to a plate angle of {math.degrees(angle):.1f}° "
                                f"(μs = {self.p.static_friction})")
-        d = float(np.hypot(*(local - self.origin)[:2]))
+        if self._clearly_below(x, angle):
+            self.prev = (angle, np.array(x, dtype=float))
+            return False
+        d = self._displacement(x, angle)
         a0, d0 = self.prev
+        if not isinstance(d0, float):
+            d0 = self._displacement(d0, a0)
         self.prev = (angle, d)
         if d > self.p.slide_threshold:
             # linear interpolation between the two checks that bracket the threshold

@@ -118,3 +118,27 @@ def test_replicate_summary_is_mean_and_sample_std():
     assert s.mean["x"] == pytest.approx(7 / 3)
     assert s.std["x"] == pytest.approx(np.std([1, 2, 4], ddof=1))
     assert s.values == (1.0, 2.0, 4.0)
+
+
+class _ExactEveryCheck(SlideDetector):
+    """The detector without its floating-point screen: the exact displacement at every check."""
+
+    def _clearly_below(self, x, angle):
+        return False
+
+
+def test_the_screened_sliding_detector_gives_the_exact_detectors_onset_bit_for_bit():
+    from beetdem.experiments import slide
+    p = SlideParams(static_friction=0.6, seed=1)
+    angles = []
+    for detector in (SlideDetector(p), _ExactEveryCheck(p)):
+        settle, tilt = slide.phases(p, detector)
+        sim = slide.Simulation(slide.build_scene(p), dt_fraction=p.dt_fraction, threads=1)
+        slide.run_phases(sim, [settle])
+        sim = slide.Simulation(slide.build_tilt_scene(p, sim.pos[0], sim.quat[0], sim.vel[0],
+                                                      sim.omega[0]), dt=sim.dt, threads=1)
+        detector(sim)
+        slide.run_phases(sim, [tilt])
+        angles.append(detector.angle)
+    assert angles[0] == angles[1]
+    assert angles[0] == slide.run_slide(p).sliding_angle
