@@ -63,15 +63,23 @@ PROBE = textwrap.dedent('''
     a = np.random.default_rng(3).normal(size=(50, 3))
     out = {"same": sum_counted(a) == sum_borrowed(a), "borrowed": increfs(sum_borrowed)}
     if "--slide" in sys.argv:
+        import gc
+        from numba.core.runtime import rtsys
         from beetdem.engine import contacts
         from beetdem.engine.simulation import Simulation
         from beetdem.experiments import slide
+        before = rtsys.get_allocation_stats()
         p = slide.SlideParams()
         sim = Simulation(slide.build_scene(p), threads=1)
         sim.advance(20)
         sim = Simulation(slide.build_tilt_scene(p, sim.pos[0], sim.quat[0], sim.vel[0],
                                                 sim.omega[0]), dt=sim.dt, threads=1)
         sim.advance(20)
+        del sim
+        gc.collect()
+        after = rtsys.get_allocation_stats()
+        out["nrt_allocations"] = after.alloc - before.alloc
+        out["nrt_unfreed"] = (after.alloc - before.alloc) - (after.free - before.free)
         twin = serial(contacts.wall_forces)
         out["wall_forces_twin"] = increfs(twin)
         # the control: the same source compiled with the runtime, for the same signature
@@ -86,7 +94,7 @@ PROBE = textwrap.dedent('''
 def _probe(tmp_path, *args) -> dict:
     script = tmp_path / "probe_borrow.py"
     script.write_text(PROBE)
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"),
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"), NUMBA_NRT_STATS="1",
                PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
     out = subprocess.run([sys.executable, str(script), *args], capture_output=True, text=True,
                          env=env, cwd=tmp_path)
@@ -100,13 +108,27 @@ def test_a_borrowing_kernel_counts_no_references_and_gives_the_same_result(tmp_p
     assert r["borrowed"] == 0
 
 
-def test_the_tilting_plate_wall_contacts_count_no_references(tmp_path):
+@pytest.fixture(scope="module")
+def slide_probe(tmp_path_factory):
+    """One fresh-process tilting-plate probe (its compilation is most of this file's time)."""
+    return _probe(tmp_path_factory.mktemp("borrow"), "--slide")
+
+
+def test_the_tilting_plate_wall_contacts_count_no_references(slide_probe):
     """The one-body mesh-wall step (mesh detection, Voronoi checks, the contact law) runs in
     the serial twin of wall_forces without one incref; compiled with the runtime, the same
     source increfs its arrays (the control)."""
-    r = _probe(tmp_path, "--slide")
+    r = slide_probe
     assert r["wall_forces_counted"] > 0
     assert r["wall_forces_twin"] == 0
+
+
+def test_borrowing_kernels_leak_nothing(slide_probe):
+    """Everything the runtime allocated during the settle and tilt (the neighbour build's
+    scratch arrays, called from the borrowing step) is freed again."""
+    r = slide_probe
+    assert r["nrt_allocations"] > 0
+    assert r["nrt_unfreed"] == 0
 
 
 @kernel(borrow=True)
