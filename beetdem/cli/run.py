@@ -102,22 +102,9 @@ def run(args) -> int:
 
 
 def _roll_with_vtk(args, module, plist) -> list:
-    """The roll replicates one after the other in this process, each written by a
-    :class:`~beetdem.output.VtkWriter` into ``args.vtk``/seed_<seed>/."""
-    from pathlib import Path
-
-    from beetdem.output import VtkWriter
+    """The roll replicates with VTK snapshots (:func:`beetdem.cli.vtk_runs.run_watched`)."""
+    from beetdem.cli.vtk_runs import run_watched
 
     if args.experiment != "roll":
         raise UserError("--vtk applies to 'roll' only (and to 'beetdem pile')")
-    if args.jobs != 1:
-        raise UserError("--vtk writes from this process: use it with --jobs 1")
-    if args.vtk_every < 1:
-        raise UserError(f"--vtk-every must be >= 1 step, got {args.vtk_every}")
-    results = []
-    for p in plist:
-        folder = Path(args.vtk) / f"seed_{p.seed}"
-        results.append(module.run_roll(p, observers=(VtkWriter(folder, every=args.vtk_every),)))
-        if not args.json:
-            print(f"  seed {p.seed}: VTK snapshots in {folder} (open particles.pvd and walls.pvd)")
-    return results
+    return run_watched(args, plist, lambda p, observers: module.run_roll(p, observers=tuple(observers())))

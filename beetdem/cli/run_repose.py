@@ -115,21 +115,8 @@ def run(args) -> int:
 
 
 def _run_with_vtk(args, plist) -> list:
-    """The replicates one after the other in this process, each written by a
-    :class:`~beetdem.output.VtkWriter` into ``args.vtk``/seed_<seed>/."""
-    from pathlib import Path
-
+    """The pile replicates with VTK snapshots (:func:`beetdem.cli.vtk_runs.run_watched`)."""
     from beetdem.calibrate.beet_beet import observed_run
-    from beetdem.output import VtkWriter
+    from beetdem.cli.vtk_runs import run_watched
 
-    if args.jobs != 1:
-        raise UserError("--vtk writes from this process: use it with --jobs 1")
-    if args.vtk_every < 1:
-        raise UserError(f"--vtk-every must be >= 1 step, got {args.vtk_every}")
-    results = []
-    for p in plist:
-        folder = Path(args.vtk) / f"seed_{p.seed}"
-        results.append(observed_run(p, lambda: [VtkWriter(folder, every=args.vtk_every)]))
-        if not args.json:
-            print(f"  seed {p.seed}: VTK snapshots in {folder} (open particles.pvd and walls.pvd)")
-    return results
+    return run_watched(args, plist, observed_run)
