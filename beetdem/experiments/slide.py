@@ -192,6 +192,7 @@ class SlideDetector:
     def __init__(self, p: SlideParams):
         self.p, self.origin, self.angle = p, None, math.nan
         self.prev = (0.0, 0.0)  # (angle, displacement or the position to compute it from)
+        self._pivot = pivot(p)
 
     def _displacement(self, x, angle: float) -> float:
         local = in_plate_frame(self.p, x, angle)
@@ -209,7 +210,6 @@ class SlideDetector:
         x = sim.pos[0]
         if self.origin is None:
             self.origin, self.prev = in_plate_frame(self.p, x, angle), (angle, 0.0)
-            self._pivot = pivot(self.p)
             return False
         if angle > self.p.max_angle:
             raise RuntimeError(f"no sliding up to a plate angle of {math.degrees(angle):.1f}° "
