@@ -7,9 +7,16 @@ cylinder; it is kept only if every element sphere lies inside the cylinder
 (radial clearance ``gap``), above the floor (clearance ``gap``) and at least
 ``gap`` from every element already placed.  After ``patience`` consecutive
 rejections the slab moves up by a quarter of the body's bounding radius, so the
-column fills from the bottom and stays compact.  Plain numpy, with the clearance
-test against the placed spheres in one compiled loop
-(:func:`beetdem.geometry.clearance.clear_of_spheres`); no engine.
+column fills from the bottom and stays compact.  No engine.
+
+The candidates are drawn in blocks (six uniforms per candidate, in the order of
+the one-at-a-time algorithm: three for the quaternion, then ρ, φ and z — the same
+stream, ``Generator.random`` fills an array in draw order) and tested in one
+compiled loop (:func:`beetdem.geometry.clearance.place_candidates`), which decides
+which candidates are kept; the kept bodies' quaternions, centres and element spheres
+are then computed in numpy exactly as the one-at-a-time algorithm computes them,
+so the result is that algorithm's bit for bit (a decision could differ only where a
+clearance equals its bound to the last bit; the tests compare the two).
 """
 
 from __future__ import annotations
@@ -19,7 +26,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from beetdem.bodies import BodyTemplate
-from beetdem.geometry.clearance import clear_of_spheres
+from beetdem.geometry.clearance import place_candidates
+
+
+CANDIDATE_BLOCK = 4096
+"""Candidates drawn and tested per compiled call of :func:`fill_cylinder` (the result
+does not depend on it)."""
 
 
 @dataclass(frozen=True)
@@ -41,7 +53,12 @@ class CylinderFill:
 
 def random_quaternion(rng: np.random.Generator) -> np.ndarray:
     """Uniformly distributed unit quaternion (w, x, y, z) (Shoemake 1992)."""
-    u1, u2, u3 = rng.random(3)
+    return quaternion_from_uniforms(*rng.random(3))
+
+
+def quaternion_from_uniforms(u1, u2, u3) -> np.ndarray:
+    """Shoemake's (1992) unit quaternion (w, x, y, z) of three uniforms in [0, 1):
+    (√u1 cos 2πu3, √(1−u1) sin 2πu2, √(1−u1) cos 2πu2, √u1 sin 2πu3)."""
     a, b = np.sqrt(1.0 - u1), np.sqrt(u1)
     return np.array([b * np.cos(2 * np.pi * u3), a * np.sin(2 * np.pi * u2),
                      a * np.cos(2 * np.pi * u2), b * np.sin(2 * np.pi * u3)])
@@ -78,36 +95,36 @@ def fill_cylinder(template: BodyTemplate, n_bodies: int, radius: float, seed: in
     rng = np.random.default_rng(seed)
     k = len(radii)
     cx, cy = float(centre[0]), float(centre[1])
+    reach = r_bound + 2.0 * float(radii.max()) + gap
+    kept_rows, kept_z = [], []
+    counters = np.zeros(2, np.int64)               # bodies kept, consecutive rejections
+    z_low = np.array([floor_z], np.float64)         # bottom of the candidates' slab [m]
+    scratch = np.empty((n_bodies * k, 4))
+    attempts = 0
+    while len(kept_rows) < n_bodies:
+        block = min(CANDIDATE_BLOCK, max_attempts - attempts)
+        if block <= 0:
+            raise RuntimeError(f"placed only {len(kept_rows)} of {n_bodies} bodies in {max_attempts} attempts")
+        u = rng.random((block, 6))
+        rows = np.full(n_bodies, -1, np.int64)
+        z = np.empty(n_bodies)
+        used = place_candidates(u, offsets, radii, float(radius), float(gap), cx, cy, float(floor_z),
+                                float(r_bound), reach, int(patience), scratch, counters, z_low,
+                                rows, z)
+        for m in np.flatnonzero(rows >= 0):
+            kept_rows.append(u[rows[m]])
+            kept_z.append(z[m])
+        attempts += used
     placed = np.empty((n_bodies * k, 4))
     pos, quats = np.empty((n_bodies, 3)), np.empty((n_bodies, 4))
-    count = attempts = misses = 0
-    z_low = floor_z
-    reach = r_bound + 2.0 * float(radii.max()) + gap
-    while count < n_bodies:
-        attempts += 1
-        if attempts > max_attempts:
-            raise RuntimeError(f"placed only {count} of {n_bodies} bodies in {max_attempts} attempts")
-        q = random_quaternion(rng)
-        world = offsets @ rotation_matrix(q).T
-        rho = (radius - gap) * np.sqrt(rng.random())
-        phi = 2.0 * np.pi * rng.random()
-        c = np.array([cx + rho * np.cos(phi), cy + rho * np.sin(phi), z_low + 2.0 * r_bound * rng.random()])
-        p = world + c
-        ok = (np.all(np.hypot(p[:, 0] - cx, p[:, 1] - cy) + radii <= radius - gap)
-              and np.all(p[:, 2] - radii >= floor_z + gap))
-        if ok and count:
-            ok = clear_of_spheres(p, radii, placed, count * k, gap, c[2], reach)
-        if not ok:
-            misses += 1
-            if misses >= patience:
-                z_low += 0.25 * r_bound
-                misses = 0
-            continue
-        placed[count * k:(count + 1) * k, :3] = p
+    for count, (row, zc) in enumerate(zip(kept_rows, kept_z)):
+        q = quaternion_from_uniforms(row[0], row[1], row[2])
+        rho = (radius - gap) * np.sqrt(row[3])
+        phi = 2.0 * np.pi * row[4]
+        c = np.array([cx + rho * np.cos(phi), cy + rho * np.sin(phi), zc])
+        placed[count * k:(count + 1) * k, :3] = offsets @ rotation_matrix(q).T + c
         placed[count * k:(count + 1) * k, 3] = radii
         pos[count], quats[count] = c, q
-        count += 1
-        misses = 0
     return CylinderFill(positions=pos, orientations=quats, elements=placed, attempts=attempts)
 
 

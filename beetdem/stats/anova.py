@@ -18,7 +18,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import statsmodels.api as sm
 from scipy import stats
 
 from beetdem.stats.rsm import QuadraticSurface, model_matrix
@@ -41,7 +40,8 @@ class AnovaRow:
 def _sse(design: np.ndarray, y: np.ndarray) -> float:
     if design.shape[1] == 0:
         return float(y @ y)
-    return float(sm.OLS(y, design).fit().ssr)
+    from statsmodels.regression.linear_model import OLS  # 1.4 s to import: only when fitting
+    return float(OLS(y, design).fit().ssr)
 
 
 def pure_error(coded, response, decimals: int = 9) -> tuple[float, int]:

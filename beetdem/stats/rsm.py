@@ -13,7 +13,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-import statsmodels.api as sm
 
 __all__ = ["QuadraticSurface", "quadratic_terms", "model_matrix", "fit_quadratic_surface"]
 
@@ -152,6 +151,7 @@ def fit_quadratic_surface(coded, response, names=None) -> QuadraticSurface:
     if rank < p:
         raise ValueError(f"the design cannot estimate all {p} quadratic terms (model matrix rank {rank}); "
                          f"add axial or centre points")
-    result = sm.OLS(y, mm).fit()
+    from statsmodels.regression.linear_model import OLS  # 1.4 s to import: only when fitting
+    result = OLS(y, mm).fit()
     coefs = {name: float(result.params[name]) for name in mm.columns}
     return QuadraticSurface(names, coefs, x.copy(), y.copy(), result)

@@ -43,6 +43,78 @@ def test_fill_orientations_are_spread_over_all_directions():
     assert np.linalg.norm(x_axis.mean(axis=0)) < 0.35
 
 
+def one_at_a_time_fill(template, n_bodies, radius, seed, floor_z=0.0, centre=(0.0, 0.0), gap=2e-3,
+                       patience=300, max_attempts=1_000_000):
+    """Random sequential addition written out plainly, one candidate at a time in numpy (the
+    algorithm of beetdem.experiments.packing's docstring): the reference for the block fill."""
+    rng = np.random.default_rng(seed)
+    offsets, radii, r_bound = template.offsets, template.radii, template.bounding_radius
+    cx, cy = centre
+    placed, pos, quats = [], [], []
+    attempts = misses = 0
+    z_low = floor_z
+    while len(pos) < n_bodies:
+        attempts += 1
+        if attempts > max_attempts:
+            raise RuntimeError("attempts spent")
+        u1, u2, u3 = rng.random(3)
+        a, b = np.sqrt(1.0 - u1), np.sqrt(u1)
+        w, x, y, z = (b * np.cos(2 * np.pi * u3), a * np.sin(2 * np.pi * u2),
+                      a * np.cos(2 * np.pi * u2), b * np.sin(2 * np.pi * u3))
+        rot = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+        rho = (radius - gap) * np.sqrt(rng.random())
+        phi = 2.0 * np.pi * rng.random()
+        c = np.array([cx + rho * np.cos(phi), cy + rho * np.sin(phi), z_low + 2.0 * r_bound * rng.random()])
+        p = offsets @ rot.T + c
+        ok = (np.all(np.hypot(p[:, 0] - cx, p[:, 1] - cy) + radii <= radius - gap)
+              and np.all(p[:, 2] - radii >= floor_z + gap))
+        if ok and placed:
+            o = np.concatenate(placed)
+            d = np.linalg.norm(p[:, None, :] - o[None, :, :3], axis=2)
+            ok = bool(np.all(d >= radii[:, None] + o[None, :, 3] + gap))
+        if not ok:
+            misses += 1
+            if misses >= patience:
+                z_low += 0.25 * r_bound
+                misses = 0
+            continue
+        placed.append(np.column_stack([p, radii]))
+        pos.append(c)
+        quats.append(np.array([w, x, y, z]))
+        misses = 0
+    return np.array(pos), np.array(quats), np.concatenate(placed), attempts
+
+
+@pytest.mark.parametrize("seed, floor_z, centre, patience", [(0, 0.0, (0.0, 0.0), 300), (5, 0.8, (0.1, -0.2), 300),
+                                                             (11, 0.0, (0.0, 0.0), 20)])
+def test_block_fill_is_the_one_at_a_time_fill_bit_for_bit(seed, floor_z, centre, patience, monkeypatch):
+    """The compiled block fill keeps the same candidates as the plain algorithm and computes the
+    kept bodies the same way: positions, quaternions, element spheres and the number of
+    candidates equal to the last bit, for any block size (7 candidates a block: many block ends)."""
+    import beetdem.experiments.packing as packing
+    t = representative_beet_template()
+    pos, quats, elements, attempts = one_at_a_time_fill(t, 25, 0.22, seed, floor_z, centre, patience=patience)
+    for block in (packing.CANDIDATE_BLOCK, 7):
+        monkeypatch.setattr(packing, "CANDIDATE_BLOCK", block)
+        fill = fill_cylinder(t, 25, 0.22, seed, floor_z=floor_z, centre=centre, patience=patience)
+        assert fill.attempts == attempts
+        assert np.array_equal(fill.positions, pos)
+        assert np.array_equal(fill.orientations, quats)
+        assert np.array_equal(fill.elements, elements)
+
+
+def test_fill_gives_up_after_max_attempts_as_the_plain_algorithm_does():
+    t = representative_beet_template()
+    with pytest.raises(RuntimeError, match="attempts spent"):
+        one_at_a_time_fill(t, 400, 0.2, seed=3, max_attempts=5000)
+    with pytest.raises(RuntimeError, match="in 5000 attempts"):
+        fill_cylinder(t, 400, 0.2, seed=3, max_attempts=5000)
+    done = fill_cylinder(t, 3, 0.2, seed=3)
+    assert fill_cylinder(t, 3, 0.2, seed=3, max_attempts=done.attempts).attempts == done.attempts
+
+
 def test_fill_refuses_a_cylinder_narrower_than_a_beet():
     with pytest.raises(ValueError, match="bounding radius"):
         fill_cylinder(representative_beet_template(), 5, 0.05, seed=0)
