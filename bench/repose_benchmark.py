@@ -63,7 +63,8 @@ def run_beetdem(args) -> dict:
         over["lift_speed"] = args.lift_speed_mm_s * 1e-3
     warm = repose_params("full", n_beets=12, cylinder_radius=0.25, fill_min_duration=0.02,
                          fill_max_duration=0.02, pile_min_duration=0.02, pile_max_duration=0.02,
-                         lift_speed=5.0)
+                         lift_speed=5.0, toe_diameters=0.0, apex_diameters=0.0)  # a 12-beet heap is lower
+                                                                                # than the stable window
     t0 = time.perf_counter()
     run_repose(warm)
     warm_wall = time.perf_counter() - t0
