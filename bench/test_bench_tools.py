@@ -308,3 +308,14 @@ def test_pile_profile_windows_in_length_and_in_fractions_agree_on_a_cone():
     assert abs(np.mean(frac) - np.mean(absolute)) < 1.5
     none = pps._window_angles(c, r, 0.0, 1.0, 0.4, 0.4, azimuths=1)
     assert np.isnan(none).all()
+
+
+def test_repose_benchmark_runs_end_to_end_without_yade():
+    """The script's warm-up and timed piles are measured (a 12-beet heap has no stable window
+    in root diameters unless its margins are zero: broken from session 10 to 20 unnoticed)."""
+    import subprocess
+    here = os.path.dirname(os.path.abspath(__file__))
+    out = subprocess.run([sys.executable, os.path.join(here, "repose_benchmark.py"), "--no-yade", "--no-json",
+                          "--n-beets", "40", "--radius-mm", "250"], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "beetdem: 40 beets, r = 0.25 m" in out.stdout
