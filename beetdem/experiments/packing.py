@@ -87,6 +87,9 @@ def fill_cylinder(template: BodyTemplate, n_bodies: int, radius: float, seed: in
         raise ValueError(f"number of bodies must be a positive integer, got {n_bodies!r}")
     if not gap > 0:
         raise ValueError(f"gap must be > 0 m, got {gap}")
+    for name, value in (("patience", patience), ("max_attempts", max_attempts)):
+        if int(value) != value or value <= 0:
+            raise ValueError(f"{name} must be a positive integer, got {value!r}")
     offsets, radii = template.offsets, template.radii
     r_bound = template.bounding_radius
     if not radius > r_bound + gap:

@@ -115,6 +115,12 @@ def test_fill_gives_up_after_max_attempts_as_the_plain_algorithm_does():
     assert fill_cylinder(t, 3, 0.2, seed=3, max_attempts=done.attempts).attempts == done.attempts
 
 
+@pytest.mark.parametrize("bad", [dict(patience=0), dict(patience=2.5), dict(max_attempts=-1)])
+def test_fill_refuses_a_patience_or_attempt_limit_that_is_not_a_positive_integer(bad):
+    with pytest.raises(ValueError, match="must be a positive integer"):
+        fill_cylinder(representative_beet_template(), 5, 0.25, seed=0, **bad)
+
+
 def test_fill_refuses_a_cylinder_narrower_than_a_beet():
     with pytest.raises(ValueError, match="bounding radius"):
         fill_cylinder(representative_beet_template(), 5, 0.05, seed=0)
