@@ -91,3 +91,22 @@ def dot(x, y) -> float:
 def norm(x) -> float:
     """Euclidean norm √(x·x) with :func:`dot`."""
     return math.sqrt(dot(x, x))
+
+
+def angular_momentum(rot, inertia, omega) -> list[float]:
+    """L = R · (I ⊙ (Rᵀ · ω)) for a 3×3 rotation R (body → world), principal inertia I and
+    world angular velocity ω, in one fixed order of fused multiply–adds, the same on every CPU,
+    chosen to reproduce what ``rot @ (inertia * (rot.T @ omega))`` gave on the AVX-512 machines
+    that made beetdem's committed runs.
+
+    numpy hands both products to OpenBLAS's ``dgemv``, whose kernel depends on the CPU.  The
+    order here was found by trial on the AMD machine: of 64 orders of the two products (fused
+    or not, ascending, descending or mixed), three reproduce the committed calibrated μs (the
+    tilting-plate test is the one experiment that starts a body spinning), and this one is
+    chosen as the way a fused C loop would round them — Rᵀ·ω as the chain s ← fma(R_ci, ω_c, s)
+    over c = 0, 1, 2 (:func:`dot` of column i), R·w as fma(a2, x2, fma(a0, x0, a1·x1)).  Not
+    checked on an AVX-512 machine; the plain unfused order gives what ``OPENBLAS_CORETYPE=Core2``
+    gives (NOTES.md, "Session 20, found")."""
+    body = [dot([rot[0][i], rot[1][i], rot[2][i]], omega) * float(inertia[i]) for i in range(3)]
+    return [fma(float(rot[r][2]), body[2], fma(float(rot[r][0]), body[0], float(rot[r][1]) * body[1]))
+            for r in range(3)]

@@ -25,6 +25,7 @@ import numpy as np
 
 from beetdem._jit import serial
 from beetdem.engine import contacts as _c
+from beetdem.engine import fdot
 from beetdem.engine import integrate as _i
 from beetdem.engine.contact_law import pair_parameter_table
 from beetdem.engine.energy import contact_energies
@@ -168,7 +169,7 @@ class Simulation:
         self.angmom = np.empty((nb, 3))
         for k, b in enumerate(scene.bodies):
             rot = _rotation_matrix(self.quat[k])
-            self.angmom[k] = rot @ (b.template.inertia * (rot.T @ b.angular_velocity))
+            self.angmom[k] = fdot.angular_momentum(rot, b.template.inertia, b.angular_velocity)
         self.elem_body = np.repeat(np.arange(nb, dtype=np.int64), counts)
         self.elem_offset = np.concatenate([b.template.offsets for b in scene.bodies])
         self.elem_radius = np.concatenate([b.template.radii for b in scene.bodies])

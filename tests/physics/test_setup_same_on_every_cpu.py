@@ -39,9 +39,10 @@ for k in range(40):
     q = perturbed_orientation(rng.standard_normal(4) * 3.0, k, 0.7)
     sc.add_body(t, (0.3 * k, 0.1, 0.5), rng.standard_normal(4))
     sc.add_body(t, (0.3 * k, 0.9, 0.5), q)
+    sc.add_body(t, (0.3 * k, 1.7, 0.5), q, (0.0, 0.0, 0.0), tuple(rng.standard_normal(3)))
 sim = Simulation(sc)
 h = hashlib.sha256()
-for a in (sim.quat, rotate(sim.quat[3], t.offsets)):
+for a in (sim.quat, rotate(sim.quat[3], t.offsets), sim.angmom):
     h.update(np.ascontiguousarray(a).tobytes())
 for a in sim._tuples()[3]:
     if isinstance(a, np.ndarray):
@@ -73,6 +74,21 @@ def test_scene_setup_is_the_same_with_the_sse2_and_the_cpus_own_blas_kernel():
     """Core2 (SSE2, two lanes) is a kernel every x86-64 CPU can run, and its ddot rounds
     differently from the AVX2 and AVX-512 kernels; the set-up must not see the difference."""
     assert _digest("Core2") == _digest(None)
+
+
+def test_initial_angular_momentum_is_r_i_rt_omega():
+    """fdot.angular_momentum is L = R I Rᵀ ω (to rounding) whatever order it rounds in."""
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        q = rng.standard_normal(4)
+        q /= np.linalg.norm(q)
+        w, x, y, z = q
+        rot = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+        inertia, omega = rng.uniform(0.1, 2.0, 3), rng.standard_normal(3)
+        expected = rot @ np.diag(inertia) @ rot.T @ omega
+        assert np.allclose(fdot.angular_momentum(rot, inertia, omega), expected, rtol=1e-13, atol=1e-15)
 
 
 def test_numpy_norm_depends_on_the_order_of_rounding_that_fdot_fixes():
