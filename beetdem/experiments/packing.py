@@ -51,11 +51,6 @@ class CylinderFill:
         return float((self.elements[:, 2] + self.elements[:, 3]).max())
 
 
-def random_quaternion(rng: np.random.Generator) -> np.ndarray:
-    """Uniformly distributed unit quaternion (w, x, y, z) (Shoemake 1992)."""
-    return quaternion_from_uniforms(*rng.random(3))
-
-
 def quaternion_from_uniforms(u1, u2, u3) -> np.ndarray:
     """Shoemake's (1992) unit quaternion (w, x, y, z) of three uniforms in [0, 1):
     (√u1 cos 2πu3, √(1−u1) sin 2πu2, √(1−u1) cos 2πu2, √u1 sin 2πu3)."""
