@@ -164,6 +164,43 @@ def test_the_export_script_leaves_out_records_another_set_committed_and_says_whi
     assert meta["code_version"] == "abc123" and meta["records"] == 2
     assert script.main([str(store_dir), str(out), "--skip-present-in", str(tmp_path / "nowhere")]) == 2
 
+def _script(name):
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[2] / "scripts" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_rerunning_exported_records_finds_them_the_same_and_a_changed_result_different(tmp_path, capsys):
+    """scripts/rerun_records.py calls each record's function again on its stored parameters
+    (nested tuples rebuilt) and compares every result field to the last bit: the exported
+    records pass; a record whose result was changed in its last bit fails, naming the field."""
+    store = ResultStore(tmp_path / "store")
+    for p in PARAMS[:2]:
+        store.put(toy_experiment, p, toy_experiment(p))
+    records = store.export_json_records(tmp_path / "records")
+    store.close()
+    rerun = _script("rerun_records")
+    assert rerun.main([str(r) for r in records]) == 0
+    assert capsys.readouterr().out.count("SAME") == 2
+    rec = json.loads(records[0].read_text())
+    rec["result"]["value"] = float(np.nextafter(rec["result"]["value"], np.inf))
+    records[0].write_text(json.dumps(rec))
+    assert rerun.main([str(r) for r in records]) == 1
+    assert "DIFFERS in value" in capsys.readouterr().out
+
+
+def test_rerunning_records_leaves_out_only_timing():
+    rerun = _script("rerun_records")
+    stored = {"angle_deg": 1.0, "wall_seconds": 5.0, "phases": [["fill", "rule", 0.5, 10, 3.0, 1e-4]]}
+    assert rerun.compare(stored, dict(stored, wall_seconds=9.0,
+                                      phases=[["fill", "rule", 0.5, 10, 7.0, 1e-4]])) == []
+    assert rerun.compare(stored, dict(stored, phases=[["fill", "rule", 0.5, 11, 3.0, 1e-4]])) == ["phases"]
+
+
 def test_the_key_depends_on_the_function_and_every_field():
     keys = {run_key(toy_experiment, ToyParams(1)), run_key(failing_experiment, ToyParams(1)),
             run_key(toy_experiment, ToyParams(1, scale=1.0000001)),
