@@ -15,6 +15,7 @@ from beetdem.reference import load_table, reference_dir
 from beetdem.stats import fit_quadratic_surface
 from beetdem.stats.anova import anova
 from tests.paper.committed_sets import centre_runs, pile_angles, set_meta
+from tests.paper.test_large_ccd10_records import CODE_VERSIONS, DECLARED_CODE_VERSION
 
 CCD10, CCD2, LARGE = "regenerated/large_ccd10", "regenerated/large_ccd2", "regenerated/large"
 PILES = 10
@@ -30,11 +31,14 @@ def _rows(t8):
 
 
 def test_the_set_is_the_declared_design():
+    """The declared fidelity, generator and piles, the large set's beet-steel values, and the
+    declared code (the large set's) or the code it continued with (test_large_ccd10_records)."""
+    assert set_meta(LARGE, "table7")["code_version"] == DECLARED_CODE_VERSION
     for name in ("table5", "table6", "table7", "table8", "beet_beet_eq9"):
         meta = set_meta(CCD10, name)
         assert meta["fidelity"] == "large" and meta["generator"] == "beetdem reproduce --large --ccd-piles 10", name
         assert meta["settings"]["ccd_piles"] == PILES, name
-        assert meta["code_version"] == set_meta(LARGE, "table7")["code_version"], name
+        assert meta["code_version"] in CODE_VERSIONS, name
         assert meta["beet_steel"] == set_meta(LARGE, "table7")["beet_steel"], name
     assert set(load_table(CCD10, "table7").piles) == {PILES}
 
