@@ -15,12 +15,29 @@ kernel, under the name ``<kernel>_serial``.  They pay off on scenes of few bodie
 (``engine.simulation.step_kernels``): Numba compiles a parallel loop's body with the
 ``noalias`` flag, which plain loops do not get, and the twins' per-body loops run 2–3×
 slower at 10,000 bodies.
+
+The threading layer: OpenMP first, then TBB, then Numba's workqueue
+(:data:`THREADING_LAYER_PRIORITY`; Numba's own order puts TBB first), unless the user
+chose with ``NUMBA_THREADING_LAYER`` or ``NUMBA_THREADING_LAYER_PRIORITY``.  The layer
+changes no result (every parallel loop writes only its own iterations' outputs), only
+speed: on the 2-core AMD machine of session 21, with Debian's oneTBB 2021.8 (installed
+with yade), a 200-clump scene on two threads ran 14× slower than on one under TBB — its
+worker thread kept spinning, and every parallel region cost about 0.8 ms more as the run went
+on — against 0.8× the one-thread time under OpenMP; the 10,000-sphere pile ran two threads at
+2.04× one thread under OpenMP against 1.32× under TBB (bench/README.md, "Threading layer").
 """
 
+import os
 import types
 
+import numba
 from numba import njit, prange  # noqa: F401  (re-exported for kernels)
 from numba.core.dispatcher import Dispatcher
+
+THREADING_LAYER_PRIORITY = ["omp", "tbb", "workqueue"]
+if not (os.environ.get("NUMBA_THREADING_LAYER", "default").lower() != "default"
+        or os.environ.get("NUMBA_THREADING_LAYER_PRIORITY")):
+    numba.config.THREADING_LAYER_PRIORITY = list(THREADING_LAYER_PRIORITY)
 
 _OPTIONS = dict(cache=True, fastmath=False, error_model="numpy", nogil=True)
 _parallel_kernels: set = set()

@@ -319,3 +319,16 @@ def test_repose_benchmark_runs_end_to_end_without_yade():
                           "--n-beets", "40", "--radius-mm", "250"], capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-2000:]
     assert "beetdem: 40 beets, r = 0.25 m" in out.stdout
+
+
+def test_threading_layers_benchmark_runs_and_compares_the_final_states():
+    """bench/threading_layers.py runs the serial twins and one layer on two threads and finds
+    the same final state (a few steps only: this checks the script, it times nothing)."""
+    import subprocess
+    here = os.path.dirname(os.path.abspath(__file__))
+    out = subprocess.run([sys.executable, os.path.join(here, "threading_layers.py"), "--layers", "workqueue",
+                          "--warm", "2", "--chunks", "2", "--steps", "3"], capture_output=True, text=True,
+                         timeout=600)
+    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
+    assert "workqueue 2 thread(s)" in out.stdout
+    assert "final state the same in every case: yes" in out.stdout
