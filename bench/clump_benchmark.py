@@ -153,7 +153,7 @@ def main(argv=None) -> int:
     p.add_argument("--budget", type=float, default=240.0,
                    help="skip a beetdem thread count whose probe projects beyond this [s] (240)")
     p.add_argument("--threading-layer", choices=("default", "tbb", "omp", "workqueue"),
-                   default="default", help="NUMBA_THREADING_LAYER for beetdem (default: Numba's choice)")
+                   default="default", help="NUMBA_THREADING_LAYER for beetdem (default: beetdem's choice, OpenMP first; beetdem/_jit.py)")
     p.add_argument("--no-bracket", dest="bracket", action="store_false")
     p.add_argument("--workdir", default=None)
     p.add_argument("--reuse-settled", action="store_true")

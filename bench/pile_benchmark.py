@@ -289,7 +289,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                    help="skip a beetdem thread count whose probe projects its timed runs beyond "
                         "this many seconds (default 240; the host is shared)")
     p.add_argument("--threading-layer", choices=("default", "tbb", "omp", "workqueue"),
-                   default="default", help="NUMBA_THREADING_LAYER for beetdem (default: Numba's choice)")
+                   default="default", help="NUMBA_THREADING_LAYER for beetdem (default: beetdem's choice, OpenMP first; beetdem/_jit.py)")
     p.add_argument("--no-bracket", dest="bracket", action="store_false",
                    help="time LIGGGHTS only before beetdem (default: before and after)")
     p.add_argument("--no-compile-check", dest="compile_check", action="store_false",
