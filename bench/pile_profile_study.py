@@ -30,7 +30,7 @@ import json
 import os
 import sys
 import time
-from multiprocessing import Pool
+from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
@@ -161,7 +161,7 @@ def main(argv=None) -> int:
         # largest piles first so that the two processes finish together
         tasks = [(n, s, bb, version) for n in sorted(ns, reverse=True) for s in _seeds(a.seeds)]
         t0 = time.time()
-        with Pool(a.jobs) as pool:
+        with get_context("spawn").Pool(a.jobs) as pool:   # spawn: GNU OpenMP is not fork-safe
             for i, msg in enumerate(pool.imap_unordered(simulate, tasks), 1):
                 print(f"[{i}/{len(tasks)} {time.time() - t0:.0f} s] {msg}", flush=True)
         return 0

@@ -18,6 +18,7 @@ import concurrent.futures as cf
 import dataclasses
 import importlib
 import json
+import multiprocessing
 import sys
 import time
 import typing
@@ -83,7 +84,7 @@ def main(argv=None) -> int:
     if args.jobs == 1:   # in this process
         outcomes = ((path, _call(rec)) for path, rec in records.items())
     else:
-        pool = cf.ProcessPoolExecutor(args.jobs)
+        pool = cf.ProcessPoolExecutor(args.jobs, mp_context=multiprocessing.get_context("spawn"))
         futures = {pool.submit(_call, rec): path for path, rec in records.items()}
         outcomes = ((futures[f], f.result()) for f in cf.as_completed(futures))
     for path, (new, cpu) in outcomes:
