@@ -21,10 +21,11 @@ The threading layer: OpenMP first, then TBB, then Numba's workqueue
 chose with ``NUMBA_THREADING_LAYER`` or ``NUMBA_THREADING_LAYER_PRIORITY``.  The layer
 changes no result (every parallel loop writes only its own iterations' outputs), only
 speed: on the 2-core AMD machine of session 21, with Debian's oneTBB 2021.8 (installed
-with yade), a 200-clump scene on two threads ran 14× slower than on one under TBB — its
-worker thread kept spinning, and every parallel region cost about 0.8 ms more as the run went
-on — against 0.8× the one-thread time under OpenMP; the 10,000-sphere pile ran two threads at
-2.04× one thread under OpenMP against 1.32× under TBB (bench/README.md, "Threading layer").
+with yade), the quick repose scene (200 clumps) on two threads took 3611 µs a step under TBB —
+its worker thread kept spinning, and every parallel region came to cost about 0.8 ms more as
+the run went on — against 191 µs under OpenMP and 326 µs on one thread (the serial twins); the
+10,000-sphere pile ran two threads at 2.04× one thread under OpenMP against 1.32× under TBB
+(bench/README.md, "Threading layer").
 """
 
 import os
@@ -37,7 +38,10 @@ from numba.core.dispatcher import Dispatcher
 THREADING_LAYER_PRIORITY = ["omp", "tbb", "workqueue"]
 if not (os.environ.get("NUMBA_THREADING_LAYER", "default").lower() != "default"
         or os.environ.get("NUMBA_THREADING_LAYER_PRIORITY")):
-    numba.config.THREADING_LAYER_PRIORITY = list(THREADING_LAYER_PRIORITY)
+    # Through the environment, so that Numba's re-reading of it before each compilation keeps
+    # the choice (and worker processes inherit it), then re-read now.
+    os.environ["NUMBA_THREADING_LAYER_PRIORITY"] = " ".join(THREADING_LAYER_PRIORITY)
+    numba.config.reload_config()
 
 _OPTIONS = dict(cache=True, fastmath=False, error_model="numpy", nogil=True)
 _parallel_kernels: set = set()
