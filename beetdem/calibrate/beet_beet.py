@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import hashlib
 from dataclasses import dataclass, replace
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -236,9 +237,10 @@ def _angle_run(result, params) -> AngleRun:
                     float(params.dt_fraction))
 
 
-def repose_run(params: ReposeParams) -> AngleRun:
-    """One cylinder-lifting run (module level, so a process pool can pickle it)."""
-    return _angle_run(*with_step_fallback(run_repose, params))
+def repose_run(params: ReposeParams, threads: int = 1) -> AngleRun:
+    """One cylinder-lifting run (module level, so a process pool can pickle it; ``threads``
+    as in :func:`beetdem.experiments.repose.run_repose`: the same result on any number)."""
+    return _angle_run(*with_step_fallback(partial(run_repose, threads=threads), params))
 
 
 def repose_pile_run(params: ReposeParams) -> PileRun:
@@ -252,19 +254,20 @@ def repose_pile_run(params: ReposeParams) -> PileRun:
                    int(params.azimuths), float(toe), float(apex))
 
 
-def unloading_run(params: UnloadingParams) -> AngleRun:
-    """One unloading run."""
-    return _angle_run(*with_step_fallback(run_unloading, params))
+def unloading_run(params: UnloadingParams, threads: int = 1) -> AngleRun:
+    """One unloading run (``threads`` as in :func:`repose_run`)."""
+    return _angle_run(*with_step_fallback(partial(run_unloading, threads=threads), params))
 
 
-def observed_run(params: ReposeParams | UnloadingParams, make_observers) -> AngleRun:
+def observed_run(params: ReposeParams | UnloadingParams, make_observers, threads: int = 1) -> AngleRun:
     """One cylinder-lifting (:class:`ReposeParams`) or unloading run in this process, watched
     by the observers ``make_observers()`` returns (e.g. a :class:`beetdem.output.VtkWriter`).
     It is called afresh for each attempt, so that a run repeated at the smaller step
     (:func:`with_step_fallback`) is watched by new observers.  The result is that of
     :func:`repose_run` / :func:`unloading_run`: observers do not change a run."""
     run = run_repose if isinstance(params, ReposeParams) else run_unloading
-    return _angle_run(*with_step_fallback(lambda p: run(p, observers=tuple(make_observers())), params))
+    return _angle_run(*with_step_fallback(
+        lambda p: run(p, observers=tuple(make_observers()), threads=threads), params))
 
 
 def paper_path() -> pd.DataFrame:

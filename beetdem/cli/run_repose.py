@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import replace
+from functools import partial
 
 from beetdem.cli import UserError
 
@@ -35,6 +36,9 @@ def register(subparsers) -> None:
     p.add_argument("--seed", type=int, default=0, help="packing seed of the first replicate (0)")
     p.add_argument("--replicates", type=int, default=1, help="replicates (seeds seed, seed+1, …)")
     p.add_argument("--jobs", type=int, default=1, help="worker processes (1)")
+    p.add_argument("--threads", type=int, default=1,
+                   help="Numba threads per run (1); the same results on any number, only faster "
+                        "for one run on free cores (with --jobs, jobs × threads should not exceed the cores)")
     p.add_argument("--vtk", metavar="DIR", default=None,
                    help="write VTK snapshots (ParaView) of each replicate to DIR/seed_<seed>/: "
                         "particles_*.vtp, walls_*.vtp and the time series particles.pvd, walls.pvd")
@@ -84,10 +88,13 @@ def run(args) -> int:
     from beetdem.calibrate.runner import run_many
 
     plist = make_params(args)
+    threads = _threads(args.threads)
     if args.vtk is not None:
-        results = _run_with_vtk(args, plist)
+        results = _run_with_vtk(args, plist, threads)
     else:
         fn = repose_run if args.test == "lift" else unloading_run
+        if threads > 1:
+            fn = partial(fn, threads=threads)
         results = run_many(fn, plist, jobs=args.jobs, progress=not args.json, label=f"pile {args.test}")
     angles = np.array([r.angle_deg for r in results])
     if args.json:
@@ -114,9 +121,19 @@ def run(args) -> int:
     return 0
 
 
-def _run_with_vtk(args, plist) -> list:
+def _threads(n: int) -> int:
+    """--threads checked against the Numba threads this process has (NUMBA_NUM_THREADS)."""
+    import numba
+
+    if not 1 <= n <= numba.config.NUMBA_NUM_THREADS:
+        raise UserError(f"--threads must lie in 1..{numba.config.NUMBA_NUM_THREADS} "
+                        f"(NUMBA_NUM_THREADS), got {n}")
+    return n
+
+
+def _run_with_vtk(args, plist, threads: int = 1) -> list:
     """The pile replicates with VTK snapshots (:func:`beetdem.cli.vtk_runs.run_watched`)."""
     from beetdem.calibrate.beet_beet import observed_run
     from beetdem.cli.vtk_runs import run_watched
 
-    return run_watched(args, plist, observed_run)
+    return run_watched(args, plist, partial(observed_run, threads=threads))

@@ -279,13 +279,16 @@ def beet_top(sim: Simulation) -> float:
     return float(np.max(sim.elem_pos[:, 2] + sim.elem_radius))
 
 
-def run_repose(params: ReposeParams, progress: bool = False, observers=()) -> ReposeResult:
+def run_repose(params: ReposeParams, progress: bool = False, observers=(),
+               threads: int = 1) -> ReposeResult:
     """Run one cylinder-lifting test and measure its angle of repose.  ``observers``
     (read-only, e.g. a :class:`beetdem.output.VtkWriter`) watch every phase; one with a
-    ``write(sim)`` method is also given the initial and the final state."""
+    ``write(sim)`` method is also given the initial and the final state.  ``threads``: Numba
+    threads of the simulation (1: the serial kernels, as every sweep runs; the result is the
+    same bit for bit on any number, only the wall time changes)."""
     start = _time.perf_counter()
     scene, cyl, fill = build_scene(params)
-    sim = Simulation(scene, dt_fraction=params.dt_fraction, threads=1)
+    sim = Simulation(scene, dt_fraction=params.dt_fraction, threads=threads)
     snapshot(sim, observers)
     fill_phase, _, pile_phase = repose_phases(params, 0.0)
     records: list[PhaseRecord] = [run_phase(sim, fill_phase, observers=observers)]

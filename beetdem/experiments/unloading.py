@@ -161,12 +161,13 @@ def unloading_phases(params: UnloadingParams) -> tuple[Phase, ...]:
             Phase("pile-settle", params.pile_min_duration, params.pile_max_duration, params.ke_per_beet))
 
 
-def run_unloading(params: UnloadingParams, progress: bool = False, observers=()) -> ReposeResult:
-    """Run one unloading test and measure the pile's angle of repose (``observers`` as in
-    :func:`beetdem.experiments.repose.run_repose`)."""
+def run_unloading(params: UnloadingParams, progress: bool = False, observers=(),
+                  threads: int = 1) -> ReposeResult:
+    """Run one unloading test and measure the pile's angle of repose (``observers`` and
+    ``threads`` as in :func:`beetdem.experiments.repose.run_repose`)."""
     start = _time.perf_counter()
     scene, door, _ = build_scene(params)
-    sim = Simulation(scene, dt_fraction=params.dt_fraction, threads=1)
+    sim = Simulation(scene, dt_fraction=params.dt_fraction, threads=threads)
     snapshot(sim, observers)
     fill_phase, release, pile = unloading_phases(params)
     records = [run_phase(sim, fill_phase, observers=observers)]

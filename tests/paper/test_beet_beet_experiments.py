@@ -243,6 +243,54 @@ def test_pile_cli_sets_the_measured_flank_in_beet_diameters():
     assert main(["pile", "lift", "--toe-d", "-1"]) == 2
 
 
+def test_pile_cli_refuses_a_thread_count_this_process_does_not_have(capsys):
+    import numba
+
+    for bad in ("0", str(numba.config.NUMBA_NUM_THREADS + 1)):
+        assert main(["pile", "lift", "--quick", "--threads", bad]) == 2
+        assert "--threads" in capsys.readouterr().err
+
+
+class _Built(Exception):
+    pass
+
+
+@pytest.mark.parametrize("which", ["lift", "unload"])
+def test_a_pile_run_gives_its_thread_count_to_the_simulation(monkeypatch, which):
+    """repose_run / unloading_run(params, threads=N) build their Simulation with N threads
+    (stopped right after it is built); the default is one, as every sweep runs."""
+    from beetdem.experiments import repose, unloading
+
+    module, run, params = ((repose, bb.repose_run, repose_params("quick", n_beets=20)) if which == "lift"
+                           else (unloading, bb.unloading_run, unloading_params("quick", n_beets=20)))
+    seen = []
+
+    def built(scene, **kw):
+        seen.append(kw.get("threads"))
+        raise _Built
+
+    monkeypatch.setattr(module, "Simulation", built)
+    for call in (lambda: run(params), lambda: run(params, threads=2)):
+        with pytest.raises(_Built):
+            call()
+    assert seen == [1, 2]
+
+
+@pytest.mark.slow
+def test_a_small_pile_reads_the_same_on_one_and_on_two_threads():
+    """The whole cylinder-lifting run — fill, lift, settle, measurement — is the same to the last
+    bit on two threads as on one (the serial twins), timing aside (beetdem pile --threads)."""
+    import numba
+
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("needs 2 Numba threads")
+    p = repose_params("quick", n_beets=40, cylinder_radius=0.25, toe_diameters=0.0, apex_diameters=0.0)
+    one, two = bb.repose_run(p), bb.repose_run(p, threads=2)
+    untimed = lambda r: (r.angle_deg, r.std_deg, r.flank_angles_deg, r.retained_beets, r.dt_fraction,  # noqa: E731
+                         [(n, why, t, steps, ke) for n, why, t, steps, _, ke in r.phases])
+    assert untimed(two) == untimed(one)
+
+
 def test_path_grows_until_it_brackets_the_measured_angle():
     below = [26.4, 23.3, 26.3, 27.0, 28.0, 28.8, 27.5]  # quick fidelity a-g: all below 31.41, best f
     assert bb.extension_side(below, 31.41, 5) == "high"
