@@ -155,7 +155,7 @@ def test_bad_writer_settings_are_refused(tmp_path):
 def test_pile_command_refuses_vtk_output_from_several_workers(tmp_path):
     args = Namespace(test="lift", quick=True, restitution=None, static_friction=None,
                      rolling_friction=None, beets=None, radius_mm=None, toe_d=None, apex_d=None,
-                     lift_speed_mm_s=None, seed=0, replicates=2, jobs=2, json=False,
+                     lift_speed_mm_s=None, seed=0, replicates=2, jobs=2, threads=1, json=False,
                      vtk=str(tmp_path), vtk_every=1000)
     with pytest.raises(UserError, match="--jobs 1"):
         cli_pile.run(args)
@@ -164,7 +164,7 @@ def test_pile_command_refuses_vtk_output_from_several_workers(tmp_path):
 def test_pile_command_writes_one_series_per_replicate(tmp_path, capsys):
     args = Namespace(test="lift", quick=True, restitution=None, static_friction=None,
                      rolling_friction=None, beets=12, radius_mm=150.0, toe_d=0.0, apex_d=0.0,
-                     lift_speed_mm_s=None, seed=4, replicates=1, jobs=1, json=False,
+                     lift_speed_mm_s=None, seed=4, replicates=1, jobs=1, threads=1, json=False,
                      vtk=str(tmp_path), vtk_every=10000)
     assert cli_pile.run(args) == 0
     out = capsys.readouterr().out
