@@ -92,9 +92,7 @@ def run(args) -> int:
     if args.vtk is not None:
         results = _run_with_vtk(args, plist, threads)
     else:
-        fn = repose_run if args.test == "lift" else unloading_run
-        if threads > 1:
-            fn = partial(fn, threads=threads)
+        fn = partial(repose_run if args.test == "lift" else unloading_run, threads=threads)
         results = run_many(fn, plist, jobs=args.jobs, progress=not args.json, label=f"pile {args.test}")
     angles = np.array([r.angle_deg for r in results])
     if args.json:

@@ -284,8 +284,8 @@ def run_repose(params: ReposeParams, progress: bool = False, observers=(),
     """Run one cylinder-lifting test and measure its angle of repose.  ``observers``
     (read-only, e.g. a :class:`beetdem.output.VtkWriter`) watch every phase; one with a
     ``write(sim)`` method is also given the initial and the final state.  ``threads``: Numba
-    threads of the simulation (1: the serial kernels, as every sweep runs; the result is the
-    same bit for bit on any number, only the wall time changes)."""
+    threads of the simulation (1, as every sweep runs; the result is the same bit for bit on
+    any number, only the wall time changes)."""
     start = _time.perf_counter()
     scene, cyl, fill = build_scene(params)
     sim = Simulation(scene, dt_fraction=params.dt_fraction, threads=threads)
