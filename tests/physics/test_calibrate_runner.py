@@ -133,13 +133,7 @@ def test_exported_json_records_resume_a_store_on_another_machine(tmp_path):
 
 
 def _export_script():
-    import importlib.util
-    from pathlib import Path
-    path = Path(__file__).resolve().parents[2] / "scripts" / "export_run_records.py"
-    spec = importlib.util.spec_from_file_location("export_run_records", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return _script("export_run_records")
 
 
 def test_the_export_script_leaves_out_records_another_set_committed_and_says_which_code(tmp_path):
